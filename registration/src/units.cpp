@@ -30,6 +30,22 @@ double metres_per_unit(LengthUnit unit) {
   throw pgm::Error("'auto' is not a length unit: resolve it first");
 }
 
+const char* to_string(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::Auto:
+      return "auto";
+    case LengthUnit::Metre:
+      return "m";
+    case LengthUnit::Decimetre:
+      return "dm";
+    case LengthUnit::Centimetre:
+      return "cm";
+    case LengthUnit::Millimetre:
+      return "mm";
+  }
+  return "?";
+}
+
 LengthUnit guess_length_unit(double raw_height) {
   // A person is 1.0 to 2.5 m tall: take the unit that puts the raw height in that range.
   for (LengthUnit u :

@@ -11,9 +11,9 @@ namespace registration {
 
 // One frame: a position per marker and whether it was seen.
 struct MarkerFrame {
-  std::vector<std::string> names;  // marker names (the part of the label after the last ':')
-  Eigen::Matrix3Xd positions;      // metres, one column per marker (NaN where missing, as read)
-  std::vector<std::uint8_t> valid; // 0: missing in this frame (occluded, residual < 0, all zero)
+  std::vector<std::string> names;   // marker names (the part of the label after the last ':')
+  Eigen::Matrix3Xd positions;       // metres, one column per marker (NaN where missing, as read)
+  std::vector<std::uint8_t> valid;  // 0: missing in this frame (occluded, residual < 0, all zero)
   int find(const std::string& name) const;  // column of `name`, or -1
 };
 
@@ -23,12 +23,12 @@ struct MarkerTrial {
   double frame_rate = 0.0;          // Hz (0 when a CSV file gives none)
   int first_frame = 1;              // the file's number of its first frame
   std::string source_units;         // POINT:UNITS or the TRC/CSV unit, before conversion to metres
-  std::vector<Eigen::Matrix3Xd> frames;           // metres; the readers put NaN in missing samples
-  std::vector<std::vector<std::uint8_t>> valid;   // [frame][marker]
+  std::vector<Eigen::Matrix3Xd> frames;          // metres; the readers put NaN in missing samples
+  std::vector<std::vector<std::uint8_t>> valid;  // [frame][marker]
 
   std::size_t num_frames() const { return frames.size(); }
   std::size_t num_markers() const { return names.size(); }
-  int find(const std::string& name) const;  // marker index by name, or -1
+  int find(const std::string& name) const;     // marker index by name, or -1
   MarkerFrame frame(std::size_t index) const;  // throws pgm::Error when out of range
 };
 

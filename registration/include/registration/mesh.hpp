@@ -16,6 +16,7 @@ namespace registration {
 enum class LengthUnit { Auto, Metre, Decimetre, Centimetre, Millimetre };
 LengthUnit length_unit_from_string(const std::string& name);  // "auto", "m", "dm", "cm", "mm"
 double metres_per_unit(LengthUnit unit);                      // Auto is not a unit: throws
+const char* to_string(LengthUnit unit);                       // "auto", "m", "dm", "cm", "mm"
 
 struct TriMesh {
   Eigen::MatrixX3d V;  // vertex positions, metres, one row per vertex in file order

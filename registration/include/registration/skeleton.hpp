@@ -14,9 +14,9 @@ enum class Dof { TX, TY, TZ, RX, RY, RZ, L };
 
 struct Bone {
   std::string name;
-  int parent = -1;                          // index into Skeleton::bones; -1 for the root
+  int parent = -1;  // index into Skeleton::bones; -1 for the root
   Eigen::Vector3d direction = Eigen::Vector3d::UnitY();  // unit vector, skeleton frame, at rest
-  double length = 0.0;                      // metres
+  double length = 0.0;                                   // metres
   // ASF `axis a b c XYZ`: the bone's local frame C at rest, Rz(c) Ry(b) Rx(a) (each angle goes
   // with its letter; the first letter's rotation is applied first).
   Eigen::Matrix3d axis = Eigen::Matrix3d::Identity();

@@ -45,7 +45,7 @@ const std::string& part_name(BodyPart part);
 // The 41 CMU markers in their usual order (LFHD RFHD LBHD RBHD C7 T10 CLAV STRN RBAC LSHO ...).
 const std::vector<std::string>& cmu41_marker_names();
 // The markers given rough priors for step 1 of the registration (seed paper, section 3.3):
-// CLAV STRN C7 T10 LFWT RFWT LBWT RBWT LSHO RSHO LFHD RFHD LKNE RKNE.
+// CLAV STRN C7 T10 LFWT RFWT LBWT RBWT LSHO RSHO LFHD RFHD LELB RELB LKNE RKNE.
 const std::vector<std::string>& default_prior_markers();
 
 struct BodyOptions {

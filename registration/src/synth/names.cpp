@@ -24,9 +24,12 @@ const std::vector<std::string>& cmu41_marker_names() {
 }
 
 const std::vector<std::string>& default_prior_markers() {
-  static const std::vector<std::string> names{"CLAV", "STRN", "C7",   "T10",  "LFWT",
-                                              "RFWT", "LBWT", "RBWT", "LSHO", "RSHO",
-                                              "LFHD", "RFHD", "LKNE", "RKNE"};
+  // Each limb gets a marker beside its connecting one (the elbows, the knees), so the rotation
+  // rule has a reference marker m_s in every part (seed paper 3.3: "at least one marker for each
+  // body part").
+  static const std::vector<std::string> names{"CLAV", "STRN", "C7",   "T10",  "LFWT", "RFWT",
+                                              "LBWT", "RBWT", "LSHO", "RSHO", "LFHD", "RFHD",
+                                              "LELB", "RELB", "LKNE", "RKNE"};
   return names;
 }
 

@@ -1,0 +1,34 @@
+#pragma once
+// Accuracy of a registration against ground truth (DESIGN.md section 4): the distance on the
+// template between the found vertex and the true one, in millimetres for a 1.75 m body.
+
+#include <Eigen/Core>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace registration {
+
+struct MarkerError {
+  std::string name;
+  int found = -1, truth = -1;  // vertices
+  double error_mm = 0.0;       // |V[found] - V[truth]|, scaled to a 1.75 m body
+};
+
+struct ErrorSummary {
+  std::size_t count = 0;
+  double mean_mm = 0.0, median_mm = 0.0, max_mm = 0.0;
+  double within_20mm = 0.0, within_50mm = 0.0;  // fractions of count
+};
+
+// Errors of the markers `found` names that `truth` also names (marker -> vertex), with V the
+// template's vertices (metres) and `height` its height (metres). Throws pgm::Error on a vertex
+// out of range or a non-positive height.
+std::vector<MarkerError> marker_errors(const std::map<std::string, int>& found,
+                                       const std::map<std::string, int>& truth,
+                                       const Eigen::MatrixX3d& V, double height);
+
+ErrorSummary summarise(const std::vector<double>& errors_mm);
+ErrorSummary summarise(const std::vector<MarkerError>& errors);
+
+}  // namespace registration

@@ -1,0 +1,20 @@
+#pragma once
+// Which frame of a trial to register: the seed paper (section 4) gets its best results from
+// frames whose limbs are least bent.
+
+#include "registration/marker_set.hpp"
+#include "registration/markers.hpp"
+
+namespace registration {
+
+// Limb flexion of one frame: the sum over the marker set's limbs (proximal, joint, distal) of
+// pi minus the angle at the joint (radians; 0 for straight limbs). Negative when a limb marker
+// is missing from the frame.
+double limb_flexion(const MarkerTrial& trial, std::size_t frame, const MarkerSet& set);
+
+// The frame with the least limb flexion among those where every limb marker is present, the
+// first of equals. With no such frame (or a marker set without limbs): the frame where the most
+// marker-set markers are present. Throws pgm::Error for a trial without frames.
+std::size_t least_flexion_frame(const MarkerTrial& trial, const MarkerSet& set);
+
+}  // namespace registration

@@ -1,0 +1,107 @@
+#pragma once
+// The incremental registration of the seed paper, section 3: markers join in steps; each step is
+// a pairwise MRF over the markers so far, shaped as the minimum spanning tree grown from CLAV in
+// Prim's order with body-tree distances as weights, with
+//   unary     log psi(c_k = i) = -d_i^2 / (2 sigma^2), d_i = |x_i - O_k|             (eq. 1)
+//   pairwise  log psi(c_k = i, c_l = j) = -(s D^Z_kl - D^X_ij)^2 / (2 delta^2)       (eq. 2)
+// where D^Z is the body-tree distance between the markers, s the marker-to-mesh scale and D^X
+// the same body-tree path between vertices i and j (a pgm::DistancePotential when the path is a
+// straight line, a pgm::SeparablePotential when it runs through connecting markers' vertices).
+// Earlier steps' answers are hard evidence; pgm's exact max-product tree BP gives each step's MAP.
+// The first step's O_k are the user's priors (one vertex per marker, once per mesh); later O_k
+// come from the rotation rule (prior.hpp).
+
+#include <Eigen/Core>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "pgm/pairwise.hpp"
+#include "registration/marker_set.hpp"
+#include "registration/markers.hpp"
+#include "registration/mesh.hpp"
+#include "registration/skeleton.hpp"
+
+namespace registration {
+
+enum class Method {
+  Paper,  // section 3 exactly as the seed paper describes it
+};
+Method method_from_string(const std::string& name);  // "paper"; throws pgm::Error otherwise
+const char* to_string(Method method);
+
+struct RegistrationOptions {
+  Method method = Method::Paper;
+  double delta_frac = 0.02;  // delta of eq. 2 as a fraction of the mesh height (paper: ~0.02)
+  double sigma_frac = 0.02;  // sigma of eq. 1 as a fraction of the mesh height
+  pgm::MessageKernel kernel = pgm::MessageKernel::Auto;
+  std::function<void(const std::string&)> progress;  // one line per step, when set
+};
+
+struct PlacedMarker {
+  std::string name;
+  int vertex = -1;                                     // mesh vertex (the file's 0-based numbering)
+  int prior_vertex = -1;                               // the O_k vertex the step started from
+  int step = 0;                                        // 1-based
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // the vertex, metres
+};
+
+struct StepReport {
+  std::vector<std::string> markers;  // the markers this step placed
+  std::size_t edges = 0;             // MRF edges (those between two earlier markers are left out)
+  double seconds = 0.0;
+  std::map<std::string, std::size_t> kernels;  // message kernel -> messages
+};
+
+struct Registration {
+  std::vector<PlacedMarker> markers;  // in the order they were placed
+  std::vector<std::string> missing;   // marker-set markers absent from the frame
+  std::vector<std::string> ignored;   // frame markers the marker set does not name
+  double height = 0.0;                // candidate vertices' extent, metres
+  double scale = 1.0;                 // s: mesh length per marker length
+  double sigma = 0.0, delta = 0.0;    // metres
+  std::vector<StepReport> steps;
+  double seconds = 0.0;
+  const PlacedMarker* find(const std::string& name) const;  // or nullptr
+};
+
+// The rotation (rest -> frame) of each marker-set part's bone, in the skeleton's frame, as the
+// rotation rule's M_p. Assumes the skeleton's rest pose and the mesh share their axes. Throws
+// pgm::Error naming a part without a bone or whose bone the skeleton lacks.
+std::vector<Eigen::Matrix3d> part_rotations(const MarkerSet& set, const Skeleton& skeleton,
+                                            const Pose& pose);
+
+class Registrar {
+ public:
+  // `candidates`: the vertices markers may land on (e.g. vertices_of_groups), distinct. `priors`:
+  // marker name -> vertex for the first step. Throws pgm::Error naming an unknown marker, a vertex
+  // that is out of range or not a candidate, fewer than three priors, or a bad option.
+  Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet set,
+            std::map<std::string, int> priors, RegistrationOptions options = {});
+
+  // Registers one frame. `rotations` (optional): part_rotations for this frame. Throws pgm::Error
+  // when fewer than three prior markers are present in the frame.
+  Registration run(const MarkerFrame& frame,
+                   const std::vector<Eigen::Matrix3d>* rotations = nullptr) const;
+
+  const MarkerSet& marker_set() const { return set_; }
+  const RegistrationOptions& options() const { return options_; }
+  double height() const { return height_; }
+
+ private:
+  struct FrameState;
+  Eigen::Vector3d estimate_prior(FrameState& st, int marker) const;
+  Eigen::Matrix3d part_rotation(FrameState& st, int part) const;
+
+  Eigen::MatrixX3d V_;
+  std::vector<int> candidates_;
+  std::vector<int> state_of_vertex_;  // -1 off the candidates
+  VertexIndex index_;
+  MarkerSet set_;
+  std::map<int, int> priors_;  // marker index -> vertex
+  RegistrationOptions options_;
+  double height_ = 0.0;
+};
+
+}  // namespace registration

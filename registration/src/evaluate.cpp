@@ -1,0 +1,53 @@
+#include "registration/evaluate.hpp"
+
+#include <algorithm>
+
+#include "pgm/error.hpp"
+
+namespace registration {
+
+std::vector<MarkerError> marker_errors(const std::map<std::string, int>& found,
+                                       const std::map<std::string, int>& truth,
+                                       const Eigen::MatrixX3d& V, double height) {
+  if (!(height > 0.0)) throw pgm::Error("evaluate: the template height must be positive");
+  const auto check = [&](int v, const std::string& what) {
+    if (v < 0 || v >= V.rows())
+      throw pgm::Error("evaluate: " + what + " vertex " + std::to_string(v) +
+                       " is out of range (the mesh has " + std::to_string(V.rows()) + " vertices)");
+  };
+  std::vector<MarkerError> out;
+  for (const auto& [name, v] : found) {
+    const auto t = truth.find(name);
+    if (t == truth.end()) continue;
+    check(v, name + " found");
+    check(t->second, name + " true");
+    const double e = (V.row(v) - V.row(t->second)).norm();
+    out.push_back({name, v, t->second, e * 1000.0 * 1.75 / height});
+  }
+  return out;
+}
+
+ErrorSummary summarise(const std::vector<double>& errors_mm) {
+  ErrorSummary s;
+  s.count = errors_mm.size();
+  if (errors_mm.empty()) return s;
+  std::vector<double> e = errors_mm;
+  std::sort(e.begin(), e.end());
+  const std::size_t n = e.size();
+  s.median_mm = n % 2 ? e[n / 2] : 0.5 * (e[n / 2 - 1] + e[n / 2]);
+  s.max_mm = e.back();
+  for (double x : e) {
+    s.mean_mm += x / double(n);
+    s.within_20mm += x <= 20.0 ? 1.0 / double(n) : 0.0;
+    s.within_50mm += x <= 50.0 ? 1.0 / double(n) : 0.0;
+  }
+  return s;
+}
+
+ErrorSummary summarise(const std::vector<MarkerError>& errors) {
+  std::vector<double> e;
+  for (const MarkerError& m : errors) e.push_back(m.error_mm);
+  return summarise(e);
+}
+
+}  // namespace registration

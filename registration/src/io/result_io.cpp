@@ -1,0 +1,137 @@
+#include "registration/result_io.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "pgm/error.hpp"
+#include "pgm/io/atomic_file.hpp"
+
+namespace registration {
+
+namespace {
+
+using nlohmann::json;
+
+json read_json(const std::filesystem::path& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw pgm::ParseError(path.string(), 0, std::string("cannot open the ") + what);
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    return json::parse(text.str());
+  } catch (const json::exception& e) {
+    throw pgm::ParseError(path.string(), 0,
+                          std::string("the ") + what + " is not valid JSON (" + e.what() + ")");
+  }
+}
+
+// An object of marker name -> non-negative integer vertex.
+std::map<std::string, int> vertex_map(const json& j, const std::filesystem::path& path,
+                                      const std::string& what) {
+  if (!j.is_object()) throw pgm::ParseError(path.string(), 0, what + " must be a JSON object");
+  std::map<std::string, int> out;
+  for (const auto& [name, v] : j.items()) {
+    if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() > INT32_MAX)
+      throw pgm::ParseError(path.string(), 0,
+                            what + ": the vertex of " + name +
+                                " must be a non-negative integer (0-based vertex index)");
+    out[name] = int(v.get<long long>());
+  }
+  return out;
+}
+
+}  // namespace
+
+std::map<std::string, int> read_priors(const std::filesystem::path& path) {
+  return vertex_map(read_json(path, "priors file"), path, "priors");
+}
+
+void write_priors(const std::filesystem::path& path, const std::map<std::string, int>& priors) {
+  const json j(priors);
+  pgm::write_file_atomically(path, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+}
+
+void write_result(const std::filesystem::path& path, const Registration& r, const RunInfo& info) {
+  const double k = 1.0 / info.metres_per_unit;
+  json markers = json::array();
+  for (const PlacedMarker& m : r.markers)
+    markers.push_back({{"name", m.name},
+                       {"vertex", m.vertex},
+                       {"position", {m.position.x() * k, m.position.y() * k, m.position.z() * k}},
+                       {"step", m.step},
+                       {"prior_vertex", m.prior_vertex}});
+  json steps = json::array();
+  double total_steps = 0.0;
+  for (const StepReport& s : r.steps) {
+    steps.push_back({{"markers", s.markers},
+                     {"edges", s.edges},
+                     {"seconds", s.seconds},
+                     {"kernels", s.kernels}});
+    total_steps += s.seconds;
+  }
+  const json j = {
+      {"markers", markers},
+      {"missing", r.missing},
+      {"ignored", r.ignored},
+      {"parameters",
+       {{"method", "paper"},
+        {"sigma", r.sigma * k},
+        {"delta", r.delta * k},
+        {"scale", r.scale},
+        {"mesh_height", r.height * k},
+        {"units", info.units}}},
+      {"steps", steps},
+      {"timing_s", {{"registration", r.seconds}, {"inference_steps", total_steps}}},
+      {"inputs",
+       {{"mesh", info.mesh},
+        {"mesh_groups", info.mesh_groups},
+        {"markers", info.markers},
+        {"frame", info.frame},
+        {"frame_choice", info.frame_choice},
+        {"priors", info.priors},
+        {"marker_set", info.marker_set},
+        {"skeleton", info.skeleton},
+        {"motion", info.motion}}},
+  };
+  pgm::write_file_atomically(path, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+}
+
+ResultFile read_result(const std::filesystem::path& path) {
+  const json j = read_json(path, "result file");
+  if (!j.is_object() || !j.contains("markers") || !j["markers"].is_array())
+    throw pgm::ParseError(path.string(), 0, "a result file needs a \"markers\" array");
+  ResultFile out;
+  for (const json& m : j["markers"]) {
+    if (!m.is_object() || !m.contains("name") || !m["name"].is_string() || !m.contains("vertex") ||
+        !m["vertex"].is_number_integer() || m["vertex"].get<long long>() < 0)
+      throw pgm::ParseError(path.string(), 0,
+                            "every marker needs a \"name\" and a non-negative \"vertex\"");
+    out.vertex[m["name"].get<std::string>()] = int(m["vertex"].get<long long>());
+  }
+  if (j.contains("missing") && j["missing"].is_array())
+    for (const json& m : j["missing"])
+      if (m.is_string()) out.missing.push_back(m.get<std::string>());
+  return out;
+}
+
+TruthFile read_truth(const std::filesystem::path& path) {
+  const json j = read_json(path, "truth file");
+  if (!j.is_object() || !j.contains("markers"))
+    throw pgm::ParseError(path.string(), 0, "a truth file needs a \"markers\" object");
+  TruthFile t;
+  t.markers = vertex_map(j["markers"], path, "truth markers");
+  if (j.contains("height_m") && j["height_m"].is_number()) t.height_m = j["height_m"].get<double>();
+  try {
+    if (j.contains("parts")) t.parts = j["parts"].get<std::vector<std::string>>();
+    if (j.contains("vertex_part")) t.vertex_part = j["vertex_part"].get<std::vector<int>>();
+  } catch (const json::exception&) {
+    throw pgm::ParseError(path.string(), 0, "\"parts\" must be strings, \"vertex_part\" integers");
+  }
+  for (int p : t.vertex_part)
+    if (p < 0 || std::size_t(p) >= t.parts.size())
+      throw pgm::ParseError(path.string(), 0, "\"vertex_part\" names a part that is not listed");
+  return t;
+}
+
+}  // namespace registration
