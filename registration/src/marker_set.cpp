@@ -154,6 +154,22 @@ MarkerSet MarkerSet::from_json(const std::string& text, const std::string& sourc
           {marker_ref(lj[0], "limbs"), marker_ref(lj[1], "limbs"), marker_ref(lj[2], "limbs")});
     }
   }
+  if (j.contains("segments")) {
+    for (const json& sj : array_field(j, "segments", source, "top level")) {
+      if (!sj.is_object()) fail(source, "every segment must be an object");
+      SegmentDef seg;
+      seg.name = string_field(sj, "name", source, "a segment");
+      const std::string where = "segment \"" + seg.name + "\"";
+      for (const json& mj : array_field(sj, "markers", source, where)) {
+        const int m = marker_ref(mj, where);
+        if (std::find(seg.markers.begin(), seg.markers.end(), m) != seg.markers.end())
+          fail(source, where + " lists " + set.markers_[std::size_t(m)] + " twice");
+        seg.markers.push_back(m);
+      }
+      if (seg.markers.size() < 2) fail(source, where + " needs at least two markers");
+      set.segments_.push_back(std::move(seg));
+    }
+  }
   return set;
 }
 

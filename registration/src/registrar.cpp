@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
+#include "map_solver.hpp"
 #include "pgm/build.hpp"
 #include "pgm/error.hpp"
-#include "pgm/evidence.hpp"
-#include "pgm/infer/tree_bp.hpp"
-#include "pgm/potentials.hpp"
 #include "registration/body_geodesic.hpp"
 #include "registration/prior.hpp"
 
@@ -36,13 +35,16 @@ double candidate_height(const Eigen::MatrixX3d& V, const std::vector<int>& candi
 
 Method method_from_string(const std::string& name) {
   if (name == "paper") return Method::Paper;
-  throw pgm::Error("unknown method \"" + name + "\" (known: paper)");
+  if (name == "articulated") return Method::Articulated;
+  throw pgm::Error("unknown method \"" + name + "\" (known: paper, articulated)");
 }
 
 const char* to_string(Method method) {
   switch (method) {
     case Method::Paper:
       return "paper";
+    case Method::Articulated:
+      return "articulated";
   }
   return "?";
 }
@@ -120,6 +122,13 @@ Registrar::Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet
     throw pgm::Error("priors: at least three markers are needed, got " +
                      std::to_string(priors_.size()));
   height_ = candidate_height(V_, candidates_);
+  P_.resize(Eigen::Index(candidates_.size()), 3);
+  N_.resize(Eigen::Index(candidates_.size()), 3);
+  const Eigen::MatrixX3d normals = vertex_normals(mesh);
+  for (std::size_t s = 0; s < candidates_.size(); ++s) {
+    P_.row(Eigen::Index(s)) = V_.row(candidates_[s]);
+    N_.row(Eigen::Index(s)) = normals.row(candidates_[s]);
+  }
 }
 
 Eigen::Matrix3d Registrar::part_rotation(FrameState& st, int part) const {
@@ -200,6 +209,16 @@ Eigen::Vector3d Registrar::estimate_prior(FrameState& st, int n) const {
 Registration Registrar::run(const MarkerFrame& frame,
                             const std::vector<Eigen::Matrix3d>* rotations) const {
   const auto t_start = Clock::now();
+  Registration r = run_paper(frame, rotations);
+  if (options_.method == Method::Articulated) refine(frame, r);
+  r.method = options_.method;
+  r.seconds = seconds_since(t_start);
+  return r;
+}
+
+Registration Registrar::run_paper(const MarkerFrame& frame,
+                                  const std::vector<Eigen::Matrix3d>* rotations) const {
+  const auto t_start = Clock::now();
   const std::size_t nm = set_.size();
   if (rotations && rotations->size() != set_.parts().size())
     throw pgm::Error("part rotations: expected one per part of the marker set");
@@ -276,12 +295,6 @@ Registration Registrar::run(const MarkerFrame& frame,
   }
   out.scale = st.scale;
 
-  std::vector<pgm::DistancePotential::Point> points(candidates_.size());
-  for (std::size_t s = 0; s < candidates_.size(); ++s)
-    points[s] = {V_(candidates_[s], 0), V_(candidates_[s], 1), V_(candidates_[s], 2)};
-  const int n_states = int(candidates_.size());
-  const double two_sigma2 = 2.0 * out.sigma * out.sigma;
-
   std::vector<int> node_marker;  // MRF node -> marker
   pgm::SpanningTree tree;
   for (std::size_t k = 0; k < steps.size(); ++k) {
@@ -312,52 +325,49 @@ Registration Registrar::run(const MarkerFrame& frame,
       tree = pgm::extend_spanning_tree(tree, int(n), w);
     }
 
-    pgm::PairwiseMRF mrf(std::vector<int>(n, n_states));
-    pgm::Evidence evidence;
-    for (std::size_t i = 0; i < n_old; ++i)
-      evidence.observe(int(i),
-                       state_of_vertex_[std::size_t(st.vertex[std::size_t(node_marker[i])])]);
-    for (std::size_t i = n_old; i < n; ++i) {
-      const Eigen::Vector3d o = V_.row(st.prior[std::size_t(node_marker[i])]);
-      std::vector<double> unary(candidates_.size());
-      for (std::size_t s = 0; s < candidates_.size(); ++s)
-        unary[s] = -(V_.row(candidates_[s]).transpose() - o).squaredNorm() / two_sigma2;
-      mrf.set_unary(int(i), std::move(unary));
+    // Earlier markers are evidence; this step's have eq. 1 around O_k.
+    std::vector<detail::MapNode> nodes(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int m = node_marker[i];
+      if (i < n_old) {
+        nodes[i].fixed = state_of_vertex_[std::size_t(st.vertex[std::size_t(m)])];
+      } else {
+        nodes[i].centre = V_.row(st.prior[std::size_t(m)]);
+        nodes[i].start = state_of_vertex_[std::size_t(st.prior[std::size_t(m)])];
+      }
     }
     // Eq. 2 on every tree edge that touches this step's markers; waypoints are the connecting
     // markers' vertices (placed, or their O_k while in this step).
     const auto waypoint_ok = [&](int m) { return present(m) && st.has_position(m); };
-    StepReport report;
+    std::vector<detail::MapEdge> edges;
     for (const auto& [u, v] : tree.edges) {
       if (std::size_t(u) < n_old && std::size_t(v) < n_old) continue;
       const BodyPath path =
           body_path(set_, node_marker[std::size_t(u)], node_marker[std::size_t(v)], waypoint_ok);
-      const pgm::GaussianProfile profile{st.scale * path_length(path, z_of), out.delta};
-      std::shared_ptr<const pgm::PairwisePotential> psi;
-      if (path.via.empty()) {
-        psi = std::make_shared<pgm::DistancePotential>(points, points, profile);
-      } else {
-        const Eigen::Vector3d first = x_of(path.via.front()), last = x_of(path.via.back());
-        double inner = 0.0;
+      detail::MapEdge e;
+      e.u = u;
+      e.v = v;
+      e.a = st.scale * path_length(path, z_of);
+      e.straight = path.via.empty();
+      if (!e.straight) {
+        e.first = x_of(path.via.front());
+        e.last = x_of(path.via.back());
         for (std::size_t q = 0; q + 1 < path.via.size(); ++q)
-          inner += (x_of(path.via[q + 1]) - x_of(path.via[q])).norm();
-        std::vector<double> g(candidates_.size()), h(candidates_.size());
-        for (std::size_t s = 0; s < candidates_.size(); ++s) {
-          g[s] = (V_.row(candidates_[s]).transpose() - first).norm();
-          h[s] = (V_.row(candidates_[s]).transpose() - last).norm() + inner;
-        }
-        psi = std::make_shared<pgm::SeparablePotential>(std::move(g), std::move(h), profile);
+          e.inner += (x_of(path.via[q + 1]) - x_of(path.via[q])).norm();
       }
-      mrf.add_edge(u, v, std::move(psi));
-      ++report.edges;
+      edges.push_back(e);
     }
+    const detail::MapSolution map =
+        detail::solve_map(P_, nodes, edges, out.sigma, out.delta, options_.kernel);
 
-    pgm::TreeBPOptions bp;
-    bp.messages.kernel = options_.kernel;
-    const pgm::InferenceResult map = pgm::tree_bp(mrf, evidence, pgm::Semiring::Max, bp);
+    StepReport report;
+    report.edges = edges.size();
+    report.states_kept = map.states_kept;
+    report.states_total = map.states_total;
+    report.kernels = map.kernels;
     for (std::size_t i = n_old; i < n; ++i) {
       const int m = node_marker[i];
-      st.vertex[std::size_t(m)] = candidates_[std::size_t(map.map[i])];
+      st.vertex[std::size_t(m)] = candidates_[std::size_t(map.candidate[i])];
       PlacedMarker placed;
       placed.name = set_.marker(m);
       placed.vertex = st.vertex[std::size_t(m)];
@@ -367,13 +377,15 @@ Registration Registrar::run(const MarkerFrame& frame,
       out.markers.push_back(placed);
       report.markers.push_back(placed.name);
     }
-    report.kernels = map.kernels;
     report.seconds = seconds_since(t_step);
     if (options_.progress) {
-      std::string line = "step " + std::to_string(k + 1) + "/" + std::to_string(steps.size()) +
-                         ": " + std::to_string(step.size()) + " markers, " +
-                         std::to_string(report.edges) + " edges, " +
-                         std::to_string(report.seconds) + " s";
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    "step %zu/%zu: %zu markers, %zu edges, %.1f%% of states kept, %.2f s", k + 1,
+                    steps.size(), step.size(), report.edges,
+                    100.0 * double(report.states_kept) /
+                        double(std::max<std::size_t>(1, report.states_total)),
+                    report.seconds);
       options_.progress(line);
     }
     out.steps.push_back(std::move(report));

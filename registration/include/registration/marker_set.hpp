@@ -10,10 +10,13 @@
 //    "parts": [{"name": "pelvis", "parent": null, "connecting": null, "bone": "root",
 //               "markers": ["LFWT", ...]}, ...],
 //    "steps": [["CLAV", ...], ...],
-//    "limbs": [["LSHO", "LELB", "LWRA"], ...]}
+//    "limbs": [["LSHO", "LELB", "LWRA"], ...],
+//    "segments": [{"name": "left_forearm", "markers": ["LELB", "LFRM", "LWRA", "LWRB"]}, ...]}
 //
 // "bone" (optional) names the skeleton bone whose rotation moves the part; "limbs" (optional) are
-// (proximal, joint, distal) marker triples whose bend measures limb flexion (--frame auto).
+// (proximal, joint, distal) marker triples whose bend measures limb flexion (--frame auto);
+// "segments" (optional) are near-rigid groups of markers, which may share joint markers, for the
+// articulated method (registrar.hpp).
 
 #include <array>
 #include <filesystem>
@@ -21,6 +24,11 @@
 #include <vector>
 
 namespace registration {
+
+struct SegmentDef {
+  std::string name;
+  std::vector<int> markers;  // at least two
+};
 
 struct BodyPartDef {
   std::string name;
@@ -53,6 +61,7 @@ class MarkerSet {
   // Registration steps after the first (whose markers are those given priors), in order.
   const std::vector<std::vector<int>>& steps() const { return steps_; }
   const std::vector<std::array<int, 3>>& limbs() const { return limbs_; }
+  const std::vector<SegmentDef>& segments() const { return segments_; }
 
   // The parts on the tree path from part a to part b, both included.
   std::vector<int> part_path(int a, int b) const;
@@ -69,6 +78,7 @@ class MarkerSet {
   int root_part_ = -1, root_marker_ = -1;
   std::vector<std::vector<int>> steps_;
   std::vector<std::array<int, 3>> limbs_;
+  std::vector<SegmentDef> segments_;
 };
 
 }  // namespace registration

@@ -26,15 +26,32 @@
 namespace registration {
 
 enum class Method {
-  Paper,  // section 3 exactly as the seed paper describes it
+  Paper,        // section 3 exactly as the seed paper describes it
+  Articulated,  // experimental: the paper's answer refined by a fit of rigid segments (below)
 };
-Method method_from_string(const std::string& name);  // "paper"; throws pgm::Error otherwise
+// "paper", "articulated"; throws pgm::Error otherwise.
+Method method_from_string(const std::string& name);
 const char* to_string(Method method);
 
+// The articulated method starts from the paper's answer and alternates, until no marker moves:
+//  1. fit each segment of the marker set (near-rigid groups such as the forearm) by a rotation
+//     and translation, with the global scale s, to its markers' current vertices (Kabsch);
+//  2. map every marker back onto the template through its segments' fits: y_k, a point a marker
+//     offset off the surface, whose nearest vertex is the landmark;
+//  3. solve the MRF of eq. 1 around y_k (sigma = fit_sigma_frac) and eq. 2 with Euclidean
+//     distances between markers that share a segment (delta = fit_delta_frac), on their minimum
+//     spanning tree, by exact max-product.
+// Its confidence per marker compares the final vertex with y_k.
 struct RegistrationOptions {
   Method method = Method::Paper;
-  double delta_frac = 0.02;  // delta of eq. 2 as a fraction of the mesh height (paper: ~0.02)
-  double sigma_frac = 0.02;  // sigma of eq. 1 as a fraction of the mesh height
+  double delta_frac = 0.02;       // delta of eq. 2 as a fraction of the mesh height (paper: ~0.02)
+  double sigma_frac = 0.02;       // sigma of eq. 1 as a fraction of the mesh height
+  double fit_sigma_frac = 0.008;  // articulated: eq. 1 around the fitted points
+  double fit_delta_frac = 0.01;   // articulated: eq. 2 within segments
+  int max_fit_iterations = 8;
+  // Articulated: how far markers sit off the skin along the normal (marker radius plus skin and
+  // cloth), metres of the subject.
+  double marker_offset = 0.012;
   pgm::MessageKernel kernel = pgm::MessageKernel::Auto;
   std::function<void(const std::string&)> progress;  // one line per step, when set
 };
@@ -45,11 +62,16 @@ struct PlacedMarker {
   int prior_vertex = -1;                               // the O_k vertex the step started from
   int step = 0;                                        // 1-based
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // the vertex, metres
+  double confidence = -1.0;    // 0-1 (articulated method), -1 when not computed
+  double fit_residual = -1.0;  // articulated: |V[vertex] - y_k| in metres, -1 when not computed
 };
 
 struct StepReport {
   std::vector<std::string> markers;  // the markers this step placed
   std::size_t edges = 0;             // MRF edges (those between two earlier markers are left out)
+  // Candidate states of this step's markers before and after dropping those that provably
+  // cannot be in the MAP (map_solver.hpp).
+  std::size_t states_kept = 0, states_total = 0;
   double seconds = 0.0;
   std::map<std::string, std::size_t> kernels;  // message kernel -> messages
 };
@@ -62,6 +84,9 @@ struct Registration {
   double scale = 1.0;                 // s: mesh length per marker length
   double sigma = 0.0, delta = 0.0;    // metres
   std::vector<StepReport> steps;
+  Method method = Method::Paper;
+  int fit_iterations = 0;    // articulated: rounds of fit and inference
+  double fit_seconds = 0.0;  // articulated: time of those rounds
   double seconds = 0.0;
   const PlacedMarker* find(const std::string& name) const;  // or nullptr
 };
@@ -91,11 +116,15 @@ class Registrar {
 
  private:
   struct FrameState;
+  Registration run_paper(const MarkerFrame& frame,
+                         const std::vector<Eigen::Matrix3d>* rotations) const;
+  void refine(const MarkerFrame& frame, Registration& result) const;  // articulated_fit.cpp
   Eigen::Vector3d estimate_prior(FrameState& st, int marker) const;
   Eigen::Matrix3d part_rotation(FrameState& st, int part) const;
 
   Eigen::MatrixX3d V_;
   std::vector<int> candidates_;
+  Eigen::MatrixX3d P_, N_;            // the candidates' positions and unit normals, one row each
   std::vector<int> state_of_vertex_;  // -1 off the candidates
   VertexIndex index_;
   MarkerSet set_;

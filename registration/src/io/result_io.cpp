@@ -55,17 +55,22 @@ void write_priors(const std::filesystem::path& path, const std::map<std::string,
 void write_result(const std::filesystem::path& path, const Registration& r, const RunInfo& info) {
   const double k = 1.0 / info.metres_per_unit;
   json markers = json::array();
-  for (const PlacedMarker& m : r.markers)
-    markers.push_back({{"name", m.name},
-                       {"vertex", m.vertex},
-                       {"position", {m.position.x() * k, m.position.y() * k, m.position.z() * k}},
-                       {"step", m.step},
-                       {"prior_vertex", m.prior_vertex}});
+  for (const PlacedMarker& m : r.markers) {
+    json jm = {{"name", m.name},
+               {"vertex", m.vertex},
+               {"position", {m.position.x() * k, m.position.y() * k, m.position.z() * k}},
+               {"step", m.step},
+               {"prior_vertex", m.prior_vertex}};
+    if (m.confidence >= 0.0) jm["confidence"] = m.confidence;
+    markers.push_back(jm);
+  }
   json steps = json::array();
   double total_steps = 0.0;
   for (const StepReport& s : r.steps) {
     steps.push_back({{"markers", s.markers},
                      {"edges", s.edges},
+                     {"states_kept", s.states_kept},
+                     {"states_total", s.states_total},
                      {"seconds", s.seconds},
                      {"kernels", s.kernels}});
     total_steps += s.seconds;
@@ -75,7 +80,8 @@ void write_result(const std::filesystem::path& path, const Registration& r, cons
       {"missing", r.missing},
       {"ignored", r.ignored},
       {"parameters",
-       {{"method", "paper"},
+       {{"method", to_string(r.method)},
+        {"fit_iterations", r.fit_iterations},
         {"sigma", r.sigma * k},
         {"delta", r.delta * k},
         {"scale", r.scale},
