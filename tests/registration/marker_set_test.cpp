@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 
 #include "pgm/error.hpp"
@@ -125,4 +126,19 @@ TEST(MarkerSet, UnsteppedMarkersJoinLast) {
       R"({"parts": [{"name": "a", "markers": ["X", "Y", "Z"]}], "steps": [["Y"]]})", "t");
   ASSERT_EQ(s.steps().size(), 2u);
   EXPECT_EQ(names(s, s.steps()[1]), (std::vector<std::string>{"X", "Z"}));
+}
+
+TEST(MarkerSet, FineSetSplitsTheLimbsAtTheirJoints) {
+  const MarkerSet fine = MarkerSet::read(std::filesystem::path(PGMREG_SOURCE_DIR) /
+                                         "registration/data/cmu41_fine.json");
+  const MarkerSet& coarse = MarkerSet::cmu41();
+  EXPECT_EQ(std::set<std::string>(fine.markers().begin(), fine.markers().end()),
+            std::set<std::string>(coarse.markers().begin(), coarse.markers().end()));
+  EXPECT_EQ(fine.parts().size(), 16u);
+  const auto part = [&](const std::string& m) { return fine.part(fine.part_of(fine.find(m))); };
+  EXPECT_EQ(part("LWRB").name, "left_forearm");
+  EXPECT_EQ(fine.marker(part("LWRB").connecting), "LELB");
+  EXPECT_EQ(part("RTOE").bone, "rfoot");
+  EXPECT_EQ(names(fine, fine.waypoints(fine.find("RTOE"), fine.find("RTHI"))),
+            (std::vector<std::string>{"RANK", "RKNE"}));
 }

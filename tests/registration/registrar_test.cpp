@@ -353,3 +353,22 @@ TEST(FrameChoice, PicksTheLeastBentFrame) {
   EXPECT_LT(limb_flexion(trial, 2, set), 0.0);
   EXPECT_NE(least_flexion_frame(trial, set), 2u);
 }
+
+TEST(Registrar, ArticulatedKeepsAnExactAnswer) {
+  // The truth is a fixed point of the articulated refinement: every segment fits exactly and
+  // every fitted point sits on its true vertex (no skin offset in these frames).
+  const auto& b = body();
+  RegistrationOptions opt;
+  opt.method = Method::Articulated;
+  opt.marker_offset = 0.0;
+  const Registrar reg(b.mesh, all_vertices(b.mesh), MarkerSet::cmu41(), true_priors(b), opt);
+  const Registration r = reg.run(exact_frame(b));
+  EXPECT_EQ(r.method, Method::Articulated);
+  EXPECT_GE(r.fit_iterations, 1);
+  for (const PlacedMarker& m : r.markers) {
+    EXPECT_EQ(m.vertex, b.marker_vertex.at(m.name)) << m.name;
+    EXPECT_GE(m.confidence, 0.0);
+    EXPECT_LE(m.confidence, 1.0);
+    EXPECT_GE(m.fit_residual, 0.0);
+  }
+}

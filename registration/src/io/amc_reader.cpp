@@ -1,6 +1,7 @@
 // Acclaim motion files (.amc): a header of ':' keywords, then per frame its number and one
 // `bone value...` line per moving bone, values in the order of the bone's ASF dofs.
 
+#include <algorithm>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -45,6 +46,11 @@ Motion read_amc(const std::filesystem::path& path, const Skeleton& skeleton) {
             (last_number == std::numeric_limits<long long>::max() || *number != last_number + 1))
           file.fail(line, "frame " + std::to_string(*number) + " does not follow frame " +
                               std::to_string(last_number));
+        // Every frame lists its bones; an empty one would let a file of bare numbers allocate
+        // a whole frame per line.
+        if (!motion.frames.empty() &&
+            std::all_of(seen_at.begin(), seen_at.end(), [](std::size_t at) { return at == 0; }))
+          file.fail(line, "frame " + std::to_string(last_number) + " has no bone lines");
         last_number = *number;
         MotionFrame frame(skeleton.bones.size());
         for (std::size_t b = 0; b < frame.size(); ++b)

@@ -115,6 +115,14 @@ void add_frame(const std::vector<std::string_view>& cells, std::size_t first_cel
                double metres_per_unit, std::size_t line, const LineError& fail,
                MarkerTrial& trial) {
   const std::size_t n = trial.names.size();
+  // Rows may stop early (the rest is missing), so a small file could ask for frames x markers
+  // samples without bound: refuse beyond 20 million samples (0.5 GB; 41 markers for over an
+  // hour at 120 Hz) instead of exhausting memory.
+  constexpr std::size_t kMaxSamples = 20'000'000;
+  if ((trial.frames.size() + 1) * std::max<std::size_t>(n, 1) > kMaxSamples)
+    fail(line, std::to_string(trial.frames.size() + 1) + " frames of " + std::to_string(n) +
+                   " markers exceed the reader's limit of " + std::to_string(kMaxSamples) +
+                   " samples");
   for (std::size_t c = first_cell + 3 * n; c < cells.size(); ++c)
     if (!cells[c].empty())
       fail(line, "more cells than the " + std::to_string(n) + " markers of the header (cell " +

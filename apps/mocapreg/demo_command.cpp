@@ -1,0 +1,190 @@
+#include "demo_command.hpp"
+
+#include <stdlib.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "pgm/error.hpp"
+#include "register_command.hpp"
+#include "registration/synth.hpp"
+#include "report.hpp"
+
+namespace mocapreg {
+
+using namespace registration;
+namespace fs = std::filesystem;
+
+namespace {
+
+// One frame to register: a pose of one of the bodies, some markers dropped.
+struct DemoFrame {
+  std::string label, pose;
+  std::vector<std::string> drop;
+};
+
+struct DemoBody {
+  std::string folder;
+  double height;
+  std::vector<DemoFrame> frames;
+};
+
+const std::vector<DemoBody>& demo_bodies() {
+  static const std::vector<DemoBody> bodies{
+      {"body_175",
+       1.75,
+       {{"rest", "rest", {}},
+        {"arms_raised", "arms_raised", {}},
+        {"walk", "walk", {}},
+        {"arms_down", "arms_down", {}},
+        {"crouch", "crouch", {}},
+        {"walk, 3 missing", "walk", {"LBHD", "RWRB", "LTOE"}}}},
+      {"body_190", 1.90, {{"walk, 1.90 m", "walk", {}}}},
+  };
+  return bodies;
+}
+
+// Writes one body's case: its mesh, a trial with one frame per demo frame, truth and priors.
+void write_body_case(const fs::path& dir, const DemoBody& spec, const DemoArgs& args) {
+  synth::Case c;
+  c.body = synth::make_body({spec.height, args.vertices});
+  c.lab = synth::lab_transform();
+  c.trial.frame_rate = 120.0;
+  c.motion.frame_rate = 120.0;
+  for (std::size_t k = 0; k < spec.frames.size(); ++k) {
+    const DemoFrame& f = spec.frames[k];
+    synth::FrameOptions fo;
+    fo.drop = f.drop;
+    fo.seed = args.seed + unsigned(k);
+    fo.lab = c.lab;
+    const MotionFrame pose = synth::named_pose(c.body, f.pose);
+    const MarkerFrame mf = synth::make_frame(c.body, pose, fo);
+    if (c.trial.names.empty()) {
+      c.trial.names = mf.names;
+      for (const auto& n : mf.names) c.trial.labels.push_back("synth:" + n);
+    }
+    c.trial.frames.push_back(mf.positions);
+    c.trial.valid.push_back(mf.valid);
+    c.motion.frames.push_back(pose);
+  }
+  c.priors = synth::rough_priors(c.body, synth::default_prior_markers(), 0.010, 0.030, args.seed);
+  synth::write_case(dir, c);
+}
+
+// A fresh temporary folder (mkdtemp: no other run can collide with it).
+fs::path temporary_folder() {
+  std::string pattern = (fs::temp_directory_path() / "mocapreg-demo-XXXXXX").string();
+  if (!mkdtemp(pattern.data())) throw pgm::Error("demo: cannot create a temporary folder");
+  return pattern;
+}
+
+}  // namespace
+
+int run_demo(const DemoArgs& args) {
+  const fs::path root = args.keep.empty() ? temporary_folder() : fs::path(args.keep);
+  const bool remove_after = args.keep.empty();
+  std::cout << "mocapreg demo: generated bodies with ground truth, method '" << args.method << "'"
+            << (args.skeleton ? " with the skeleton's rotations" : "")
+            << (args.marker_set.empty() ? "" : ", marker set " + args.marker_set)
+            << ", rough priors (10-30 mm off) for " << synth::default_prior_markers().size()
+            << " markers\n  cases in " << root.string()
+            << (remove_after ? " (removed at the end; --keep DIR keeps them)" : "") << "\n\n";
+
+  struct Row {
+    std::string label;
+    ErrorSummary summary;
+    double seconds;
+    std::map<std::string, std::vector<double>> by_part;
+  };
+  std::vector<Row> rows;
+  std::vector<double> all_errors;
+  std::vector<std::string> part_order;
+  try {
+    for (const DemoBody& body : demo_bodies()) {
+      const fs::path dir = root / body.folder;
+      const auto t0 = std::chrono::steady_clock::now();
+      write_body_case(dir, body, args);
+      if (!args.quiet)
+        std::cerr << "mocapreg: wrote " << dir.string() << " in "
+                  << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+                  << " s\n";
+      const TruthFile truth = read_truth(dir / "truth.json");
+      if (part_order.empty()) part_order = truth.parts;
+      TriMesh mesh = read_mesh(dir / "body.obj");
+      for (std::size_t k = 0; k < body.frames.size(); ++k) {
+        RegisterArgs ra;
+        ra.mesh = (dir / "body.obj").string();
+        ra.markers = (dir / "trial.c3d").string();
+        ra.priors = (dir / "priors.json").string();
+        ra.frame = std::to_string(k);
+        ra.method = args.method;
+        ra.marker_set = args.marker_set;
+        if (args.skeleton) {
+          ra.skeleton = (dir / "skeleton.asf").string();
+          ra.motion = (dir / "motion.amc").string();
+        }
+        ra.delta_frac = args.delta_frac;
+        ra.sigma_frac = args.sigma_frac;
+        ra.quiet = true;
+        ra.output = (dir / ("result_" + std::to_string(k) + ".json")).string();
+        const RegisterOutcome out = register_frame(ra);
+        write_result(ra.output, out.result, out.info);
+        std::map<std::string, int> found;
+        for (const auto& m : out.result.markers) found[m.name] = m.vertex;
+        const auto errors = marker_errors(found, truth.markers, mesh.V, truth.height_m);
+        const auto parts = true_parts(errors, truth);
+        Row row{body.frames[k].label, summarise(errors), out.result.seconds, {}};
+        for (std::size_t e = 0; e < errors.size(); ++e) {
+          row.by_part[parts[e]].push_back(errors[e].error_mm);
+          all_errors.push_back(errors[e].error_mm);
+        }
+        if (!args.quiet)
+          std::cerr << "mocapreg: " << row.label << ": median " << row.summary.median_mm << " mm, "
+                    << out.result.seconds << " s\n";
+        rows.push_back(std::move(row));
+      }
+    }
+  } catch (...) {
+    if (remove_after) fs::remove_all(root);
+    throw;
+  }
+
+  std::cout << "Error = distance on the template from the found vertex to the true one, mm for "
+               "a 1.75 m body.\n\n";
+  print_summary_header(std::cout, "pose");
+  for (const Row& r : rows) print_summary_row(std::cout, r.label, r.summary, r.seconds);
+  print_summary_row(std::cout, "all", summarise(all_errors));
+
+  std::cout << "\nMedian error per body part (mm; '-' where the pose has no marker there):\n";
+  char cell[64];
+  std::snprintf(cell, sizeof cell, "%-16s", "part");
+  std::cout << cell;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    std::snprintf(cell, sizeof cell, " %7s", ("#" + std::to_string(k + 1)).c_str());
+    std::cout << cell;
+  }
+  std::cout << "\n";
+  for (const std::string& part : part_order) {
+    std::snprintf(cell, sizeof cell, "%-16s", part.c_str());
+    std::cout << cell;
+    for (const Row& r : rows) {
+      const auto it = r.by_part.find(part);
+      if (it == r.by_part.end())
+        std::snprintf(cell, sizeof cell, " %7s", "-");
+      else
+        std::snprintf(cell, sizeof cell, " %7.1f", summarise(it->second).median_mm);
+      std::cout << cell;
+    }
+    std::cout << "\n";
+  }
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    std::cout << (k ? ", " : "  ") << "#" << k + 1 << " " << rows[k].label;
+  std::cout << "\n";
+  if (remove_after) fs::remove_all(root);
+  return 0;
+}
+
+}  // namespace mocapreg

@@ -1,0 +1,115 @@
+// mocapreg: registers motion-capture markers on a mesh (seed paper, section 3), on pgm.
+// Exit codes: 0 done, 2 bad input (a one-line message naming the file), 1 internal error.
+
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <new>
+
+#include "demo_command.hpp"
+#include "evaluate_command.hpp"
+#include "pgm/error.hpp"
+#include "register_command.hpp"
+#include "registration/file_info.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mocapreg: unsupervised registration of motion-capture markers on a 3D mesh"};
+  app.require_subcommand(1);
+  int threads = 0;
+  app.add_option("--threads", threads, "OpenMP threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+
+  mocapreg::RegisterArgs reg;
+  CLI::App* r = app.add_subcommand("register", "register one frame of a marker file on a mesh");
+  r->add_option("--mesh", reg.mesh, "mesh file (OBJ, PLY, glTF, FBX, ...)")->required();
+  r->add_option("--markers", reg.markers, "marker file (C3D, TRC, CSV)")->required();
+  r->add_option("--priors", reg.priors, "JSON {\"CLAV\": vertex, ...}: first-step priors")
+      ->required();
+  r->add_option("-o,--output", reg.output, "RESULT.json to write")->required();
+  r->add_option("--frame", reg.frame, "0-based frame index, or 'auto' (least limb flexion)")
+      ->capture_default_str();
+  r->add_option("--method", reg.method, "registration method")
+      ->check(CLI::IsMember({"paper", "articulated"}))
+      ->capture_default_str();
+  r->add_option("--skeleton", reg.skeleton, "ASF skeleton (with --motion): bone rotations as M_p");
+  r->add_option("--motion", reg.motion, "AMC motion, frame-aligned with the marker file");
+  r->add_option("--marker-set", reg.marker_set, "marker set JSON (default: built-in CMU41)");
+  r->add_option("--mesh-group", reg.mesh_groups,
+                "restrict vertices to these face groups (repeatable)");
+  r->add_option("--mesh-units", reg.mesh_units, "mesh length unit")
+      ->check(CLI::IsMember({"auto", "m", "dm", "cm", "mm"}))
+      ->capture_default_str();
+  r->add_option("--delta-frac", reg.delta_frac, "eq. 2 delta as a fraction of the mesh height")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  r->add_option("--sigma-frac", reg.sigma_frac, "eq. 1 sigma as a fraction of the mesh height")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  r->add_option("--kernel", reg.kernel, "message kernel")
+      ->check(CLI::IsMember({"auto", "reference", "dense_simd", "spatial", "separable"}))
+      ->capture_default_str();
+  r->add_option("--export-ply", reg.export_ply,
+                "PLY of the mesh with found (red) and prior (blue) points");
+  r->add_flag("-q,--quiet", reg.quiet, "no progress on standard error");
+
+  mocapreg::DemoArgs demo;
+  CLI::App* d =
+      app.add_subcommand("demo", "register generated bodies with ground truth; print accuracy");
+  d->add_option("--method", demo.method, "registration method")
+      ->check(CLI::IsMember({"paper", "articulated"}))
+      ->capture_default_str();
+  d->add_option("--vertices", demo.vertices, "vertices of the generated body")
+      ->check(CLI::Range(1000, 500000))
+      ->capture_default_str();
+  d->add_option("--seed", demo.seed, "noise and prior seed")->capture_default_str();
+  d->add_option("--delta-frac", demo.delta_frac, "eq. 2 delta fraction")
+      ->check(CLI::PositiveNumber);
+  d->add_option("--sigma-frac", demo.sigma_frac, "eq. 1 sigma fraction")
+      ->check(CLI::PositiveNumber);
+  d->add_option("--keep", demo.keep, "write the generated cases to this folder and keep them");
+  d->add_option("--marker-set", demo.marker_set, "marker set JSON (default: built-in CMU41)");
+  d->add_flag("--skeleton", demo.skeleton, "use the generated skeleton's motion (M_p per part)");
+  d->add_flag("-q,--quiet", demo.quiet, "no progress on standard error");
+
+  mocapreg::EvaluateArgs eval;
+  CLI::App* e = app.add_subcommand("evaluate", "errors of a RESULT.json against a truth file");
+  e->add_option("result", eval.result, "RESULT.json")->required();
+  e->add_option("--truth", eval.truth, "truth JSON {\"markers\": {\"CLAV\": vertex, ...}}")
+      ->required();
+  e->add_option("--mesh", eval.mesh, "the mesh the result refers to")->required();
+  e->add_option("--mesh-units", eval.mesh_units, "mesh length unit")
+      ->check(CLI::IsMember({"auto", "m", "dm", "cm", "mm"}));
+
+  std::string info_file, info_asf;
+  CLI::App* i = app.add_subcommand("info", "summarise a C3D, TRC, CSV, ASF, AMC or mesh file");
+  i->add_option("file", info_file, "the file")->required();
+  i->add_option("--asf", info_asf, "the skeleton an AMC file needs");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& err) {
+    const int code = app.exit(err);
+    return code == 0 ? 0 : 2;
+  }
+  if (threads > 0) omp_set_num_threads(threads);
+  try {
+    if (*r) return mocapreg::run_register(reg);
+    if (*d) return mocapreg::run_demo(demo);
+    if (*e) return mocapreg::run_evaluate(eval);
+    if (*i) {
+      std::cout << registration::describe_file(info_file, info_asf);
+      return 0;
+    }
+  } catch (const pgm::Error& err) {
+    std::cerr << "mocapreg: " << err.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "mocapreg: out of memory (an input asks for more than this machine has)\n";
+    return 2;
+  } catch (const std::exception& err) {
+    std::cerr << "mocapreg: internal error: " << err.what() << "\n";
+    return 1;
+  }
+  return 1;
+}

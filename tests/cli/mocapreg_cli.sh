@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# mocapreg end to end on a small generated case: demo, register, evaluate, info, and clean
+# failures (exit 2, one line naming the file, no output left behind) on bad input.
+# Usage: mocapreg_cli.sh BIN_DIR SOURCE_DIR
+set -uo pipefail
+bin="$1/mocapreg"
+work=$(mktemp -d) && trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+# The demo writes its cases where asked and prints the per-pose table.
+"$bin" demo --vertices 4000 --keep "$work/demo" -q > "$work/demo.txt" 2>&1 || { cat "$work/demo.txt"; fail "demo"; }
+for row in rest arms_raised walk arms_down crouch "walk, 3 missing" "walk, 1.90 m" all left_foot; do
+  grep -q "^$row " "$work/demo.txt" || fail "demo table has no row '$row'"
+done
+case=$work/demo/body_175
+for f in body.obj trial.c3d priors.json truth.json skeleton.asf motion.amc result_0.json; do
+  [ -s "$case/$f" ] || fail "demo did not write $f"
+done
+
+# register: all 41 markers, positions, steps; the PLY has the mesh and two points per marker.
+"$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" \
+  --frame 2 -o "$work/r.json" --export-ply "$work/r.ply" 2> "$work/log" || { cat "$work/log"; fail "register"; }
+[ "$(grep -c '"prior_vertex"' "$work/r.json")" = 41 ] || fail "RESULT.json does not list 41 markers"
+grep -q '"position"' "$work/r.json" && grep -q '"timing_s"' "$work/r.json" || fail "RESULT.json fields"
+grep -q '"frame": 2' "$work/r.json" || fail "RESULT.json frame"
+grep -q "step 1/" "$work/log" || fail "no progress on stderr"
+head -c 3 "$work/r.ply" | grep -q ply || fail "PLY header"
+# --frame auto and the skeleton path.
+"$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" \
+  --skeleton "$case/skeleton.asf" --motion "$case/motion.amc" -q -o "$work/auto.json" || fail "register --frame auto with skeleton"
+grep -q '"frame_choice": "auto"' "$work/auto.json" || fail "frame auto not recorded"
+
+# evaluate: per-marker lines and the summary.
+"$bin" evaluate "$work/r.json" --truth "$case/truth.json" --mesh "$case/body.obj" > "$work/eval.txt" || fail "evaluate"
+grep -q "^CLAV " "$work/eval.txt" && grep -q "^all " "$work/eval.txt" || fail "evaluate output"
+
+# info on each kind of file.
+for f in trial.c3d body.obj skeleton.asf; do
+  "$bin" info "$case/$f" > /dev/null || fail "info $f"
+done
+
+# Bad input: exit 2, a message naming the file, the old output untouched.
+echo old > "$work/keep.json"
+expect_error() {  # expect_error WHAT-IN-MESSAGE ARGS...
+  local what=$1; shift
+  "$bin" "$@" > /dev/null 2> "$work/err"; local rc=$?
+  [ $rc = 2 ] || fail "exit $rc (expected 2) for: $* ($(cat "$work/err"))"
+  [ "$(wc -l < "$work/err")" = 1 ] || fail "not one line for: $*: $(cat "$work/err")"
+  grep -q -- "$what" "$work/err" || fail "message does not name '$what': $(cat "$work/err")"
+  [ "$(cat "$work/keep.json")" = old ] || fail "output overwritten by a failed run: $*"
+}
+reg=(register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" -q -o "$work/keep.json")
+head -c 700 "$case/trial.c3d" > "$work/cut.c3d"
+expect_error cut.c3d register --mesh "$case/body.obj" --markers "$work/cut.c3d" --priors "$case/priors.json" -o "$work/keep.json"
+echo '{"CLAV": 1, "NOSUCH": 2, "STRN": 3, "C7": 4}' > "$work/unknown.json"
+expect_error NOSUCH register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$work/unknown.json" -o "$work/keep.json"
+echo '{"CLAV": 1,' > "$work/broken.json"
+expect_error broken.json register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$work/broken.json" -o "$work/keep.json"
+echo '{"CLAV": 99999999, "STRN": 3, "C7": 4}' > "$work/range.json"
+expect_error "out of range" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$work/range.json" -o "$work/keep.json"
+expect_error "out of range" "${reg[@]}" --frame 99
+expect_error nothere.obj register --mesh "$work/nothere.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" -o "$work/keep.json"
+expect_error nope "${reg[@]}" --mesh-group nope
+printf 'v 0 0 0\nv 1 0 nan\nf 1 2 1\n' > "$work/nan.obj"
+expect_error nan.obj register --mesh "$work/nan.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" -o "$work/keep.json"
+expect_error motion "${reg[@]}" --skeleton "$case/skeleton.asf"
+ls "$work"/*.tmp* 2>/dev/null && fail "temporary files left behind"
+echo "mocapreg CLI: all checks passed"
