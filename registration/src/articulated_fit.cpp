@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "map_solver.hpp"
 #include "pgm/build.hpp"
@@ -13,7 +14,8 @@
 
 namespace registration {
 
-void Registrar::refine(const MarkerFrame& frame, Registration& result) const {
+void Registrar::refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix3d>* rotations,
+                       Registration& result) const {
   if (set_.segments().empty() || result.markers.size() < 3) return;
   const auto t0 = std::chrono::steady_clock::now();
   // The placed markers (in result order), their frame positions and current candidates.
@@ -60,43 +62,77 @@ void Registrar::refine(const MarkerFrame& frame, Registration& result) const {
   std::vector<int> all(std::size_t(Q.rows()));
   for (std::size_t s = 0; s < all.size(); ++s) all[s] = int(s);
   const VertexIndex nearest_offset(offset_points, all);
+  std::optional<Eigen::Matrix3d> skeleton_to_frame;
+  // A segment's rotation (template -> frame): its bone's when known, else fitted.
+  const auto segment_rotation = [&](int seg, const Eigen::Matrix3Xd& xs,
+                                    const Eigen::Matrix3Xd& zs) -> std::optional<Eigen::Matrix3d> {
+    if (seg >= 0 && skeleton_to_frame && set_.segments()[std::size_t(seg)].part >= 0)
+      return Eigen::Matrix3d(*skeleton_to_frame *
+                             (*rotations)[std::size_t(set_.segments()[std::size_t(seg)].part)]);
+    return fit_rotation(xs, zs);
+  };
   {
-    // The trunk: the root part and the parts joined to it through their connecting markers on
-    // it (not the limbs, whose pose varies): pelvis, torso, back and head for CMU41.
+    // The trunk: the parts that move together in every pose (pelvis, torso, back, head).
     std::vector<std::vector<int>> trunk(1);
-    for (std::size_t k = 0; k < n; ++k) {
-      const int part = set_.part_of(set_.find(result.markers[k].name));
-      const std::string& name = set_.part(part).name;
-      if (name == "pelvis" || name == "torso" || name == "back" || name == "head")
+    const auto& tp = set_.trunk_parts();
+    for (std::size_t k = 0; k < n; ++k)
+      if (std::find(tp.begin(), tp.end(), set_.part_of(set_.find(result.markers[k].name))) !=
+          tp.end())
         trunk[0].push_back(int(k));
-    }
     for (const auto* level : {&trunk, &members}) {
       std::vector<int> next = cand;
-      for (const auto& slots : *level) {
+      for (std::size_t g = 0; g < level->size(); ++g) {
+        const auto& slots = (*level)[g];
+        const int seg = level == &members ? int(g) : -1;
         if (slots.size() < 3) continue;
         std::vector<int> target(slots.size());
         for (std::size_t a = 0; a < slots.size(); ++a) target[a] = cand[std::size_t(slots[a])];
+        double rms = INFINITY;
         for (int it = 0; it < 30; ++it) {
           Eigen::Matrix3Xd xs(3, Eigen::Index(slots.size())), zs(3, Eigen::Index(slots.size()));
           for (std::size_t a = 0; a < slots.size(); ++a) {
             xs.col(Eigen::Index(a)) = Q.row(target[a]).transpose();
             zs.col(Eigen::Index(a)) = z[std::size_t(slots[a])];
           }
-          const auto rot = fit_rotation(xs, zs);
+          const auto rot = segment_rotation(seg, xs, zs);
           if (!rot) break;
           const Eigen::Vector3d xc = xs.rowwise().mean(), zc = zs.rowwise().mean();
           bool moved = false;
+          double squared = 0.0;
           for (std::size_t a = 0; a < slots.size(); ++a) {
-            const int t = nearest_offset.nearest(
-                xc + scale * (rot->transpose() * (z[std::size_t(slots[a])] - zc)));
+            const Eigen::Vector3d mapped =
+                xc + scale * (rot->transpose() * (z[std::size_t(slots[a])] - zc));
+            const int t = nearest_offset.nearest(mapped);
             moved = moved || t != target[a];
             target[a] = t;
+            squared += (Q.row(t).transpose() - mapped).squaredNorm();
           }
+          rms = std::sqrt(squared / double(slots.size()));
           if (!moved) break;
         }
+        // A group that does not move rigidly in this frame (a bent spine) fits badly: keep what
+        // the finer levels and the paper's steps say instead.
+        if (rms > options_.fit_accept_frac * height_) continue;
         for (std::size_t a = 0; a < slots.size(); ++a) next[std::size_t(slots[a])] = target[a];
       }
       cand = next;
+      // With a skeleton, the root part's markers after the trunk's fit give G (skeleton axes ->
+      // frame axes), and from then on a segment moved by a bone turns as the bone does: only
+      // its position is fitted.
+      std::vector<int> root_slots;
+      for (std::size_t k = 0; k < n; ++k)
+        if (set_.part_of(set_.find(result.markers[k].name)) == set_.root_part())
+          root_slots.push_back(int(k));
+      if (level == &trunk && rotations && root_slots.size() >= 3) {
+        Eigen::Matrix3Xd xs(3, Eigen::Index(root_slots.size())),
+            zs(3, Eigen::Index(root_slots.size()));
+        for (std::size_t a = 0; a < root_slots.size(); ++a) {
+          xs.col(Eigen::Index(a)) = q(std::size_t(root_slots[a]));
+          zs.col(Eigen::Index(a)) = z[std::size_t(root_slots[a])];
+        }
+        if (const auto m = fit_rotation(xs, zs))
+          skeleton_to_frame = *m * (*rotations)[std::size_t(set_.root_part())].transpose();
+      }
     }
   }
 
@@ -108,19 +144,28 @@ void Registrar::refine(const MarkerFrame& frame, Registration& result) const {
     // a marker in several segments (a joint) takes their mean, one in none keeps its place.
     std::vector<Eigen::Vector3d> sum(n, Eigen::Vector3d::Zero());
     std::vector<int> count(n, 0);
-    for (const auto& slots : members) {
+    for (std::size_t g = 0; g < members.size(); ++g) {
+      const auto& slots = members[g];
       if (slots.size() < 3) continue;
       Eigen::Matrix3Xd xs(3, Eigen::Index(slots.size())), zs(3, Eigen::Index(slots.size()));
       for (std::size_t a = 0; a < slots.size(); ++a) {
         xs.col(Eigen::Index(a)) = q(std::size_t(slots[a]));
         zs.col(Eigen::Index(a)) = z[std::size_t(slots[a])];
       }
-      const auto rot = fit_rotation(xs, zs);
+      const auto rot = segment_rotation(int(g), xs, zs);
       if (!rot) continue;
       const Eigen::Vector3d xc = xs.rowwise().mean(), zc = zs.rowwise().mean();
-      for (int slot : slots) {
-        sum[std::size_t(slot)] += xc + scale * (rot->transpose() * (z[std::size_t(slot)] - zc));
-        ++count[std::size_t(slot)];
+      std::vector<Eigen::Vector3d> mapped(slots.size());
+      double squared = 0.0;
+      for (std::size_t a = 0; a < slots.size(); ++a) {
+        mapped[a] = xc + scale * (rot->transpose() * (z[std::size_t(slots[a])] - zc));
+        squared += (mapped[a] - xs.col(Eigen::Index(a))).squaredNorm();
+      }
+      // As above: a segment that does not fit rigidly says nothing about its markers.
+      if (std::sqrt(squared / double(slots.size())) > options_.fit_accept_frac * height_) continue;
+      for (std::size_t a = 0; a < slots.size(); ++a) {
+        sum[std::size_t(slots[a])] += mapped[a];
+        ++count[std::size_t(slots[a])];
       }
     }
     std::vector<detail::MapNode> nodes(n);

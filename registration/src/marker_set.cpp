@@ -167,8 +167,23 @@ MarkerSet MarkerSet::from_json(const std::string& text, const std::string& sourc
         seg.markers.push_back(m);
       }
       if (seg.markers.size() < 2) fail(source, where + " needs at least two markers");
+      const std::string part = string_field(sj, "part", source, where);
+      if (!part.empty()) {
+        const auto it = part_index.find(part);
+        if (it == part_index.end()) fail(source, where + ": unknown part \"" + part + "\"");
+        seg.part = it->second;
+      }
       set.segments_.push_back(std::move(seg));
     }
+  }
+  if (j.contains("trunk")) {
+    for (const json& pj : array_field(j, "trunk", source, "top level")) {
+      const auto it = pj.is_string() ? part_index.find(pj.get<std::string>()) : part_index.end();
+      if (it == part_index.end()) fail(source, "trunk: unknown part " + pj.dump());
+      set.trunk_parts_.push_back(it->second);
+    }
+  } else {
+    set.trunk_parts_ = {set.root_part_};
   }
   return set;
 }

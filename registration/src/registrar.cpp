@@ -210,7 +210,7 @@ Registration Registrar::run(const MarkerFrame& frame,
                             const std::vector<Eigen::Matrix3d>* rotations) const {
   const auto t_start = Clock::now();
   Registration r = run_paper(frame, rotations);
-  if (options_.method == Method::Articulated) refine(frame, r);
+  if (options_.method == Method::Articulated) refine(frame, rotations, r);
   r.method = options_.method;
   r.seconds = seconds_since(t_start);
   return r;

@@ -11,12 +11,15 @@
 //               "markers": ["LFWT", ...]}, ...],
 //    "steps": [["CLAV", ...], ...],
 //    "limbs": [["LSHO", "LELB", "LWRA"], ...],
-//    "segments": [{"name": "left_forearm", "markers": ["LELB", "LFRM", "LWRA", "LWRB"]}, ...]}
+//    "trunk": ["pelvis", "torso", "back", "head"],
+//    "segments": [{"name": "left_forearm", "part": "left_forearm",
+//                  "markers": ["LELB", "LFRM", "LWRA", "LWRB"]}, ...]}
 //
 // "bone" (optional) names the skeleton bone whose rotation moves the part; "limbs" (optional) are
 // (proximal, joint, distal) marker triples whose bend measures limb flexion (--frame auto);
-// "segments" (optional) are near-rigid groups of markers, which may share joint markers, for the
-// articulated method (registrar.hpp).
+// "segments" (optional) are near-rigid groups of markers, which may share joint markers, each
+// optionally moved by a part's bone, and "trunk" (optional; default: the root part) the parts
+// that move together in every pose: both for the articulated method (registrar.hpp).
 
 #include <array>
 #include <filesystem>
@@ -28,6 +31,7 @@ namespace registration {
 struct SegmentDef {
   std::string name;
   std::vector<int> markers;  // at least two
+  int part = -1;             // the part whose skeleton bone moves it, or -1
 };
 
 struct BodyPartDef {
@@ -62,6 +66,7 @@ class MarkerSet {
   const std::vector<std::vector<int>>& steps() const { return steps_; }
   const std::vector<std::array<int, 3>>& limbs() const { return limbs_; }
   const std::vector<SegmentDef>& segments() const { return segments_; }
+  const std::vector<int>& trunk_parts() const { return trunk_parts_; }
 
   // The parts on the tree path from part a to part b, both included.
   std::vector<int> part_path(int a, int b) const;
@@ -79,6 +84,7 @@ class MarkerSet {
   std::vector<std::vector<int>> steps_;
   std::vector<std::array<int, 3>> limbs_;
   std::vector<SegmentDef> segments_;
+  std::vector<int> trunk_parts_;
 };
 
 }  // namespace registration

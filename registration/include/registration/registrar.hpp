@@ -49,6 +49,9 @@ struct RegistrationOptions {
   double fit_sigma_frac = 0.008;  // articulated: eq. 1 around the fitted points
   double fit_delta_frac = 0.01;   // articulated: eq. 2 within segments
   int max_fit_iterations = 8;
+  // Articulated: a group's rigid fit is used only when its markers end within this RMS distance
+  // (fraction of the height) of the offset surface.
+  double fit_accept_frac = 0.004;
   // Articulated: how far markers sit off the skin along the normal (marker radius plus skin and
   // cloth), metres of the subject.
   double marker_offset = 0.012;
@@ -118,7 +121,8 @@ class Registrar {
   struct FrameState;
   Registration run_paper(const MarkerFrame& frame,
                          const std::vector<Eigen::Matrix3d>* rotations) const;
-  void refine(const MarkerFrame& frame, Registration& result) const;  // articulated_fit.cpp
+  void refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix3d>* rotations,
+              Registration& result) const;  // articulated_fit.cpp
   Eigen::Vector3d estimate_prior(FrameState& st, int marker) const;
   Eigen::Matrix3d part_rotation(FrameState& st, int part) const;
 
