@@ -137,6 +137,7 @@ void Registrar::refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix
   }
 
   std::vector<Eigen::Vector3d> y(n);
+  std::vector<int> fits(n, 0);  // segments whose rigid fit placed the marker, last round
   int rounds = 0;
   while (rounds < options_.max_fit_iterations) {
     ++rounds;
@@ -171,6 +172,7 @@ void Registrar::refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix
     std::vector<detail::MapNode> nodes(n);
     for (std::size_t k = 0; k < n; ++k) {
       y[k] = count[k] ? Eigen::Vector3d(sum[k] / count[k]) : q(k);
+      fits[k] = count[k];
       nodes[k].centre = y[k];
       nodes[k].start = cand[k];
     }
@@ -197,7 +199,8 @@ void Registrar::refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix
     m.position = V_.row(m.vertex);
     m.fit_residual = residual[k];
     const double excess = std::max(0.0, residual[k] - typical) / tau;
-    m.confidence = std::exp(-0.5 * excess * excess);
+    // A marker no segment could fit rigidly rests on the paper's answer alone.
+    m.confidence = fits[k] ? std::exp(-0.5 * excess * excess) : 0.1;
   }
   result.fit_iterations = rounds;
   result.fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,6 +1,7 @@
 #include "registration/evaluate.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "pgm/error.hpp"
 
@@ -42,6 +43,18 @@ ErrorSummary summarise(const std::vector<double>& errors_mm) {
     s.within_50mm += x <= 50.0 ? 1.0 / double(n) : 0.0;
   }
   return s;
+}
+
+double roc_auc(const std::vector<double>& score, const std::vector<bool>& bad) {
+  if (score.size() != bad.size()) throw pgm::Error("roc_auc: sizes differ");
+  double wins = 0.0, pairs = 0.0;
+  for (std::size_t i = 0; i < score.size(); ++i)
+    for (std::size_t j = 0; j < score.size(); ++j)
+      if (bad[i] && !bad[j]) {
+        pairs += 1.0;
+        wins += score[i] > score[j] ? 1.0 : score[i] == score[j] ? 0.5 : 0.0;
+      }
+  return pairs > 0.0 ? wins / pairs : NAN;
 }
 
 ErrorSummary summarise(const std::vector<MarkerError>& errors) {

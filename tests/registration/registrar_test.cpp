@@ -372,3 +372,17 @@ TEST(Registrar, ArticulatedKeepsAnExactAnswer) {
     EXPECT_GE(m.fit_residual, 0.0);
   }
 }
+
+TEST(Evaluate, RocAucCountsOrderedPairs) {
+  // Closed forms: perfect ranking 1, reversed 0, all tied 0.5, one of two pairs right 0.5.
+  EXPECT_DOUBLE_EQ(roc_auc({0.9, 0.8, 0.1}, {true, true, false}), 1.0);
+  EXPECT_DOUBLE_EQ(roc_auc({0.1, 0.2, 0.9}, {true, true, false}), 0.0);
+  EXPECT_DOUBLE_EQ(roc_auc({0.5, 0.5, 0.5}, {true, false, false}), 0.5);
+  EXPECT_DOUBLE_EQ(roc_auc({0.5, 0.9, 0.1}, {true, false, false}), 0.5);
+  EXPECT_TRUE(std::isnan(roc_auc({0.5, 0.6}, {false, false})));
+  const ErrorSummary s = summarise(std::vector<double>{10, 30, 60, 20});
+  EXPECT_DOUBLE_EQ(s.median_mm, 25.0);
+  EXPECT_DOUBLE_EQ(s.max_mm, 60.0);
+  EXPECT_DOUBLE_EQ(s.within_20mm, 0.5);
+  EXPECT_DOUBLE_EQ(s.within_50mm, 0.75);
+}

@@ -29,6 +29,11 @@ std::vector<MarkerError> marker_errors(const std::map<std::string, int>& found,
                                        const Eigen::MatrixX3d& V, double height);
 
 ErrorSummary summarise(const std::vector<double>& errors_mm);
+
+// Area under the ROC curve of `score` for telling the `bad` cases from the others: the chance
+// that a bad case scores higher than a good one (ties count half). NaN without both kinds.
+// For a confidence c, score with 1 - c and call a placement bad when its error is over 30 mm.
+double roc_auc(const std::vector<double>& score, const std::vector<bool>& bad);
 ErrorSummary summarise(const std::vector<MarkerError>& errors);
 
 }  // namespace registration

@@ -37,7 +37,8 @@ void write_result(const std::filesystem::path& path, const Registration& result,
                   const RunInfo& info);
 
 struct ResultFile {
-  std::map<std::string, int> vertex;  // marker -> vertex
+  std::map<std::string, int> vertex;         // marker -> vertex
+  std::map<std::string, double> confidence;  // marker -> confidence, where the file gives one
   std::vector<std::string> missing;
 };
 ResultFile read_result(const std::filesystem::path& path);

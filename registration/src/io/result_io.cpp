@@ -114,6 +114,8 @@ ResultFile read_result(const std::filesystem::path& path) {
       throw pgm::ParseError(path.string(), 0,
                             "every marker needs a \"name\" and a non-negative \"vertex\"");
     out.vertex[m["name"].get<std::string>()] = int(m["vertex"].get<long long>());
+    if (m.contains("confidence") && m["confidence"].is_number())
+      out.confidence[m["name"].get<std::string>()] = m["confidence"].get<double>();
   }
   if (j.contains("missing") && j["missing"].is_array())
     for (const json& m : j["missing"])
