@@ -7,8 +7,16 @@ target_include_directories(pgm PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_D
                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(pgm PUBLIC cxx_std_20)
-# Boost.Graph is used inside the builders only and stays out of the public headers.
-target_link_libraries(pgm PUBLIC OpenMP::OpenMP_CXX PRIVATE $<BUILD_INTERFACE:Boost::boost> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+# Lets GCC vectorise std::sqrt (otherwise a scalar call that may set errno) in the message
+# kernels; nothing in pgm reads errno after a math function.
+target_compile_options(pgm PRIVATE -fno-math-errno)
+# The spatial kernel's vector clones (AVX2, AVX-512) must round like the scalar log_psi: no fused
+# multiply-adds, so its values are the reference's bit for bit.
+set_source_files_properties(src/potentials/spatial.cpp PROPERTIES COMPILE_OPTIONS
+                            "-ffp-contract=off;-fno-trapping-math")
+# Boost.Graph (the builders) and Eigen (leaf frames of the spatial kernel) stay out of the public
+# headers.
+target_link_libraries(pgm PUBLIC OpenMP::OpenMP_CXX PRIVATE $<BUILD_INTERFACE:Boost::boost> $<BUILD_INTERFACE:Eigen3::Eigen> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
                                  $<BUILD_INTERFACE:pgmreg_warnings>)
 install(TARGETS pgm EXPORT pgmregTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -10,6 +10,7 @@
 namespace pgm {
 
 using detail::kNegInf;
+using detail::max_of;
 
 const char* to_string(MessageKernel kernel) {
   switch (kernel) {
@@ -35,6 +36,10 @@ MessageKernel message_kernel_from_string(const std::string& name) {
     if (name == to_string(k)) return k;
   throw Error("unknown message kernel '" + name +
               "' (expected auto, reference, dense_table, dense_simd, spatial or separable)");
+}
+
+double PairwisePotential::max_log_psi() const {
+  return INFINITY;
 }
 
 MessageKernel PairwisePotential::message(Direction dir, Semiring semiring,
@@ -82,6 +87,7 @@ TablePotential::TablePotential(int rows, int cols, std::vector<double> log_value
                      " table potential needs " +
                      std::to_string(std::size_t(rows) * std::size_t(cols)) + " values, got " +
                      std::to_string(log_.size()));
+  max_ = max_of(log_);
 }
 
 TablePotential::TablePotential(const TableFactor& factor, int first) : rows_(1), cols_(1) {
@@ -92,6 +98,7 @@ TablePotential::TablePotential(const TableFactor& factor, int first) : rows_(1),
     rows_ = s[0].card;
     cols_ = s[1].card;
     log_.assign(factor.log_values().begin(), factor.log_values().end());
+    max_ = max_of(log_);
     return;
   }
   // Transpose: the factor is row-major over (s[0], s[1]) and rows must index s[1].
@@ -101,6 +108,7 @@ TablePotential::TablePotential(const TableFactor& factor, int first) : rows_(1),
   for (std::size_t i = 0; i < std::size_t(rows_); ++i)
     for (std::size_t j = 0; j < std::size_t(cols_); ++j)
       log_[i * std::size_t(cols_) + j] = factor[j * std::size_t(rows_) + i];
+  max_ = max_of(log_);
 }
 
 MessageKernel TablePotential::message(Direction dir, Semiring semiring, std::span<const double> in,

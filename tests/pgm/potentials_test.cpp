@@ -7,10 +7,10 @@
 #include <numbers>
 #include <random>
 
+#include "infer/log_kernels.hpp"
 #include "pgm/error.hpp"
 #include "pgm/graph.hpp"
 #include "pgm/infer/tree_bp.hpp"
-#include "potentials/simd.hpp"
 
 using namespace pgm;
 
@@ -205,9 +205,10 @@ void check_distance_kernels(const DistancePotential& psi, std::vector<double> in
 
 }  // namespace
 
-// The vectorised exp of the sum kernels against std::exp over its whole domain [-700, 0]; 1e-12
-// relative is far inside the 1e-6 the sum kernels promise and far above double rounding.
-TEST(SumExpBelow, MatchesStdExp) {
+// The vectorised exp of the sum kernels against std::exp over [-700, 0] (below, terms weigh less
+// than 1e-304 of the max); 1e-12 relative is far inside the 1e-6 the sum kernels promise and far
+// above double rounding.
+TEST(RunSumExp, MatchesStdExp) {
   std::mt19937 rng(10);
   std::uniform_real_distribution<double> wide(-700.0, 0.0), narrow(-1.0, 0.0);
   std::vector<double> v(3000);
@@ -215,14 +216,15 @@ TEST(SumExpBelow, MatchesStdExp) {
   v[0] = 0.0;
   v[1] = -700.0;
   for (std::size_t k = 0; k < v.size(); ++k)
-    ASSERT_NEAR(detail::sum_exp_below(&v[k], 1, 0.0), std::exp(v[k]), 1e-12 * std::exp(v[k]))
-        << v[k];
-  double sum = 0.0;  // a shift m, and more terms than one block
+    ASSERT_NEAR(detail::run_sum_exp(&v[k], 0.0, 1), std::exp(v[k]), 1e-12 * std::exp(v[k])) << v[k];
+  double sum = 0.0;  // a shift m, and more terms than one vector
   for (double x : v) sum += std::exp(x);
   std::vector<double> shifted(v);
   for (double& x : shifted) x += 5.5;
-  EXPECT_NEAR(detail::sum_exp_below(shifted.data(), int(shifted.size()), 5.5), sum, 1e-12 * sum);
-  EXPECT_EQ(detail::sum_exp_below(shifted.data(), 0, 5.5), 0.0);
+  EXPECT_NEAR(detail::run_sum_exp(shifted.data(), 5.5, shifted.size()), sum, 1e-12 * sum);
+  EXPECT_EQ(detail::run_sum_exp(shifted.data(), 5.5, 0), 0.0);
+  const double dead = -INFINITY;  // a ruled-out source adds nothing
+  EXPECT_EQ(detail::run_sum_exp(&dead, 0.0, 1), 0.0);
 }
 
 TEST(FunctionPotential, UsesTheReferenceKernelAndRefusesOthers) {
@@ -322,6 +324,85 @@ TEST(DistancePotential, DegenerateInputs) {
       psi.message(Direction::RowToCol, sr, dead, out, opt);
       for (double v : out) ASSERT_EQ(v, -INFINITY);
     }
+}
+
+// Messages as BP produces them for markers (a Gaussian unary around one point, sigma 50 mm) on
+// enough body points to use many target groups and runs of the spatial kernel, at a short, a
+// typical and a long preferred distance: exact against the reference, both ways.
+TEST(DistancePotential, SpatialMatchesReferenceOnGaussianUnaries) {
+  std::mt19937 rng(12);
+  const Points body = body_points(2000, rng);
+  for (double a : {0.0, 0.3, 1.2}) {
+    SCOPED_TRACE(a);
+    const DistancePotential psi(body, body, GaussianProfile{a, 0.035});
+    const Expected e =
+        expected(psi, peaked_message(body, 17, 0.05), peaked_message(body, 1500, 0.05));
+    check_kernel(psi, MessageKernel::Spatial, e);
+  }
+}
+
+// Inputs that defeat the kernel's smooth-message bounds: only a small patch live (leaves partly
+// dead), values so large that fitting a plane to them overflows, points on a line and on a plane
+// (flat leaf frames), and targets on top of sources (distance 0).
+TEST(DistancePotential, SpatialMatchesReferenceOnHostileInputs) {
+  std::mt19937 rng(13);
+  const Points body = body_points(1500, rng);
+  const DistancePotential psi(body, body, kBody);
+  std::vector<double> patch = peaked_message(body, 40, 0.05);
+  for (double& v : patch)
+    if (v < -2.0) v = -INFINITY;
+  std::vector<double> huge = random_message(1500, rng, 0.1);
+  for (double& v : huge) v *= 1e290;
+  check_kernel(psi, MessageKernel::Spatial, patch, huge);
+
+  Points line(700), plane(700);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    line[i] = {u(rng), 0.5, 0.5};
+    plane[i] = {u(rng), u(rng), 0.25};
+  }
+  const DistancePotential flat(line, plane, GaussianProfile{0.2, 0.05});
+  check_kernel(flat, MessageKernel::Spatial, peaked_message(line, 3, 0.1),
+               peaked_message(plane, 5, 0.1));
+  const DistancePotential same(plane, plane, GaussianProfile{0.0, 0.02});
+  check_kernel(same, MessageKernel::Spatial, peaked_message(plane, 9, 0.1),
+               random_message(700, rng, 0.5));
+}
+
+// The argmax of the spatial kernel (ties included) does not depend on the number of threads.
+TEST(DistancePotential, SpatialArgmaxDoesNotDependOnThreadCount) {
+  std::mt19937 rng(14);
+  Points body = body_points(1600, rng);
+  for (std::size_t i = 0; i < 400; ++i) body[i + 400] = body[i];  // tied sources
+  const DistancePotential psi(body, body, kBody);
+  const auto in = peaked_message(body, 100, 0.05);
+  const int threads = omp_get_max_threads();
+  std::vector<double> out1(body.size()), out2(body.size());
+  std::vector<int> arg1(body.size()), arg2(body.size());
+  omp_set_num_threads(1);
+  psi.max_message_with_argmax(Direction::RowToCol, in, out1, arg1, {});
+  omp_set_num_threads(2);
+  psi.max_message_with_argmax(Direction::RowToCol, in, out2, arg2, {});
+  omp_set_num_threads(threads);
+  EXPECT_EQ(out1, out2);
+  EXPECT_EQ(arg1, arg2);
+}
+
+TEST(Potentials, MaxLogPsiBoundsEveryPair) {
+  std::mt19937 rng(15);
+  const DistancePotential distance(cube_points(30, rng), cube_points(20, rng), kBody);
+  const SeparablePotential separable({0.1, 0.2}, {0.3, 0.0}, kBody);
+  const TablePotential table(2, 2, {-1.0, 0.5, -INFINITY, 0.25});
+  const FunctionPotential function(2, 2, [](int, int) { return 3.0; });
+  EXPECT_EQ(table.max_log_psi(), 0.5);
+  EXPECT_EQ(function.max_log_psi(), INFINITY);  // unknown
+  for (const PairwisePotential* p :
+       std::initializer_list<const PairwisePotential*>{&distance, &separable, &table})
+    for (int i = 0; i < p->rows(); ++i)
+      for (int j = 0; j < p->cols(); ++j)
+        EXPECT_LE(p->log_psi(i, j), p->max_log_psi()) << p->name();
+  EXPECT_EQ(distance.max_log_psi(), 0.0);
+  EXPECT_EQ(separable.max_log_psi(), 0.0);
 }
 
 TEST(DistancePotential, AutoPicksByTypeAndSize) {

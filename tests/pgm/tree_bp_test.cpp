@@ -172,3 +172,33 @@ TEST(TreeBP, SameAnswerWhateverTheThreadCount) {
   EXPECT_EQ(a.log_z, b.log_z);
   EXPECT_EQ(a.beliefs, b.beliefs);
 }
+
+// map_only skips the distribute pass: the same MAP and log_z as the full run, no beliefs.
+TEST(TreeBP, MapOnlyMatchesTheFullRun) {
+  std::mt19937 rng(31);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 2 + int(rng() % 8);
+    const auto cards = random_models::random_cards(n, 4, rng);
+    const auto mrf =
+        random_models::pairwise_on(cards, random_models::random_forest(n, rng), rng, 0.0);
+    const Evidence ev = random_evidence(cards, rng);
+    TreeBPOptions map_only;
+    map_only.map_only = true;
+    InferenceResult full;
+    try {
+      full = tree_bp(mrf, ev, Semiring::Max);
+    } catch (const Error&) {
+      continue;
+    }
+    const auto fast = tree_bp(mrf, ev, Semiring::Max, map_only);
+    EXPECT_EQ(fast.map, full.map);
+    EXPECT_EQ(fast.log_z, full.log_z);
+    EXPECT_TRUE(fast.beliefs.empty());
+    const auto fg = mrf.to_factor_graph();
+    EXPECT_NEAR(score_with_evidence(fg, ev, fast.map), brute_force(fg, ev, Semiring::Max).log_z,
+                kTol);
+  }
+  TreeBPOptions map_only;
+  map_only.map_only = true;
+  EXPECT_THROW(tree_bp(PairwiseMRF({2, 2}), {}, Semiring::Sum, map_only), ModelError);
+}

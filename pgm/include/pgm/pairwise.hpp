@@ -40,6 +40,8 @@ class PairwisePotential {
   virtual int cols() const = 0;  // states of the second variable
   virtual double log_psi(int i, int j) const = 0;
   virtual std::string name() const = 0;
+  // An upper bound on log_psi over every pair, for pruning; +inf (the default) means unknown.
+  virtual double max_log_psi() const;
 
   // out[t] = (+) over source states s of in[s] + log psi, for every target state t, where (+) is
   // log-sum-exp (Sum) or max (Max). The output is not normalised. Entries of `in` that are -inf
@@ -69,6 +71,7 @@ class TablePotential final : public PairwisePotential {
                 static_cast<std::size_t>(j)];
   }
   std::string name() const override { return "table"; }
+  double max_log_psi() const override { return max_; }  // the largest entry
   MessageKernel message(Direction dir, Semiring semiring, std::span<const double> in,
                         std::span<double> out, const MessageOptions& options) const override;
   std::span<const double> log_values() const { return log_; }
@@ -76,6 +79,7 @@ class TablePotential final : public PairwisePotential {
  private:
   int rows_, cols_;
   std::vector<double> log_;
+  double max_ = 0.0;
 };
 
 }  // namespace pgm

@@ -81,6 +81,7 @@ class DistancePotential final : public PairwisePotential {
   int cols() const override;
   double log_psi(int i, int j) const override;
   std::string name() const override { return "distance"; }
+  double max_log_psi() const override { return 0.0; }  // the profile's peak
   const GaussianProfile& profile() const { return profile_; }
 
   // Auto: spatial from kSpatialMinStates source states on, dense_simd below.
@@ -112,6 +113,7 @@ class SeparablePotential final : public PairwisePotential {
     return profile_(g_[static_cast<std::size_t>(i)] + h_[static_cast<std::size_t>(j)]);
   }
   std::string name() const override { return "separable"; }
+  double max_log_psi() const override { return 0.0; }  // the profile's peak
 
   MessageKernel message(Direction dir, Semiring semiring, std::span<const double> in,
                         std::span<double> out, const MessageOptions& options) const override;

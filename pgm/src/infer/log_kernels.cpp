@@ -3,15 +3,6 @@
 #include <algorithm>
 #include <limits>
 
-// One copy of each kernel per instruction-set level; the dynamic loader picks the best the CPU
-// has (GNU ifunc). Elsewhere the baseline copy is all there is.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define PGM_VECTOR_CLONES \
-  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define PGM_VECTOR_CLONES
-#endif
-
 namespace pgm::detail {
 
 namespace {

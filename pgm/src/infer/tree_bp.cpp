@@ -1,10 +1,12 @@
 #include "pgm/infer/tree_bp.hpp"
 
 #include <algorithm>
+#include <span>
 #include <string>
 
 #include "../log_math.hpp"
 #include "bp_graph.hpp"
+#include "map_pruning.hpp"
 #include "pgm/error.hpp"
 #include "result_util.hpp"
 
@@ -15,13 +17,9 @@ using detail::kNegInf;
 
 namespace {
 
-// A node of the bipartite tree: a variable (>= 0) or a factor (-1 - index).
-struct Node {
-  int var = -1, factor = -1;
-  int parent_edge = -1;  // edge to the parent; -1 at a root
-};
+using Node = detail::TreeNode;
 
-InferenceResult run_tree_bp(const BPGraph& g, const Evidence& evidence, Semiring semiring,
+InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiring,
                             const TreeBPOptions& options) {
   if (!detail::is_forest(g))
     throw UnsupportedError(
@@ -30,6 +28,8 @@ InferenceResult run_tree_bp(const BPGraph& g, const Evidence& evidence, Semiring
   const std::size_t nv = g.cards.size();
   if (options.root && (*options.root < 0 || std::size_t(*options.root) >= nv))
     throw ModelError("tree BP root " + std::to_string(*options.root) + " is not a variable");
+  if (semiring != Semiring::Max && (options.map_only || options.prune_for_map))
+    throw ModelError("tree BP: map_only and prune_for_map need max-product");
 
   // Breadth-first order of every component, from its root variable.
   std::vector<Node> order;
@@ -63,6 +63,8 @@ InferenceResult run_tree_bp(const BPGraph& g, const Evidence& evidence, Semiring
     }
   }
 
+  const std::size_t pruned = options.prune_for_map ? detail::prune_for_map(g, order) : 0;
+
   // Messages, allocated once: v2f[e] (variable to factor) and f2v[e] (factor to variable).
   const std::size_t ne = g.num_edges();
   std::vector<std::vector<double>> v2f(ne), f2v(ne);
@@ -93,8 +95,9 @@ InferenceResult run_tree_bp(const BPGraph& g, const Evidence& evidence, Semiring
     if (shift == kNegInf) detail::throw_zero_probability(evidence);
     component_log_shift[comp - 1] += shift;
   }
-  // Distribute: roots to leaves.
-  for (const Node& n : order) {
+  // Distribute: roots to leaves (not needed for the MAP alone: back-tracking reads only the
+  // collect pass's messages into each factor from below).
+  for (const Node& n : options.map_only ? std::span<const Node>() : std::span<const Node>(order)) {
     if (n.var >= 0) {
       for (int e : g.var_edges[std::size_t(n.var)]) {
         if (e == n.parent_edge) continue;
@@ -116,12 +119,16 @@ InferenceResult run_tree_bp(const BPGraph& g, const Evidence& evidence, Semiring
   r.algorithm = "tree_bp";
   r.exact = true;
   r.kernels = kernels.named();
-  r.beliefs.resize(nv);
+  r.pruned_states = pruned;
+  // Beliefs: every variable's after both passes; only the roots' (all their messages come from
+  // the collect pass) under map_only.
   std::vector<std::vector<double>> log_belief(nv);
-  for (std::size_t v = 0; v < nv; ++v) {
+  if (!options.map_only) r.beliefs.resize(nv);
+  for (std::size_t c = 0; c < (options.map_only ? component_start.size() : nv); ++c) {
+    const auto v = options.map_only ? std::size_t(order[component_start[c]].var) : c;
     log_belief[v].resize(std::size_t(g.cards[v]));
     detail::variable_sum(g, int(v), f2v, -1, log_belief[v]);
-    r.beliefs[v] = detail::normalised_exp(log_belief[v]);
+    if (!options.map_only) r.beliefs[v] = detail::normalised_exp(log_belief[v]);
   }
   r.log_z = g.log_constant;
   for (std::size_t c = 0; c < component_start.size(); ++c) {

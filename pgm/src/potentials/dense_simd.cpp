@@ -7,9 +7,9 @@
 #include <cmath>
 #include <limits>
 
+#include "../infer/log_kernels.hpp"
 #include "kd_boxes.hpp"
 #include "message_common.hpp"
-#include "simd.hpp"
 
 namespace pgm::detail {
 
@@ -65,7 +65,7 @@ float float_values(const LiveSources& l, float qx, float qy, float qz, float a, 
       const float dx = x[k] - qx, dy = y[k] - qy, dz = z[k] - qz;
       vb[k] = dx * dx + dy * dy + dz * dz;
     }
-    sqrt_in_place(vb, len);
+    for (int k = 0; k < len; ++k) vb[k] = std::sqrt(vb[k]);  // vectorised: -fno-math-errno
     float m = -std::numeric_limits<float>::infinity();
 #pragma omp simd reduction(max : m)
     for (int k = 0; k < len; ++k) {
@@ -139,13 +139,13 @@ void dense_simd_message(const PointTree& src, const PointTree& dst, const Gaussi
       });
       if (semiring == Semiring::Sum) {
         // Terms below m - cut (by a float value err below it) add at most tol of the sum.
-        int n_terms = 0;
+        std::size_t n_terms = 0;
         for_each_at_least(v, chunk_max, m - cut - err, [&](int k) {
           const int s = live.state[std::size_t(k)];
           const double e = in[std::size_t(s)] + exact(s, t);
-          if (e - m >= kExpFloor) terms[std::size_t(n_terms++)] = e;
+          terms[n_terms++] = e;
         });
-        m += std::log(sum_exp_below(terms.data(), n_terms, m));
+        m += std::log(run_sum_exp(terms.data(), m, n_terms));
       }
       out[ti] = m;
       if (!argmax.empty()) argmax[ti] = arg;

@@ -19,6 +19,17 @@ struct PointTree {
     std::array<double, 3> lo, hi;
     int begin, end;             // tree slots [begin, end)
     int left = -1, right = -1;  // children; -1 in a leaf
+    int leaf = -1;              // index in `leaves`; -1 for an inner box
+  };
+
+  // A leaf's points in a frame along their principal axes, for bounds that follow a smooth
+  // message across the leaf: every point p of the leaf has |axis[k] . (p - centre)| <= half[k],
+  // and |p - centre| <= radius.
+  struct LeafFrame {
+    std::array<double, 3> centre;
+    std::array<std::array<double, 3>, 3> axis;  // orthonormal
+    std::array<double, 3> half;
+    double radius;
   };
 
   // `points` already centred on the origin shared with the other point set.
@@ -32,6 +43,9 @@ struct PointTree {
   std::vector<int> order;          // tree slot -> state
   std::vector<double> tx, ty, tz;  // by tree slot
   std::vector<Box> boxes;          // preorder: children after their parent; boxes[0] is the root
+  std::vector<int> leaves;         // the leaf boxes in preorder, so neighbours are close in space
+  std::vector<LeafFrame> frames;   // by leaf
+  std::vector<std::array<double, 3>> local;  // by tree slot: axis[k] . (p - centre) of its leaf
 };
 
 // |p - q| for double coordinates, written once so every kernel rounds exactly like log_psi.

@@ -3,10 +3,10 @@
 #include <limits>
 #include <numeric>
 
+#include "../infer/log_kernels.hpp"
 #include "lower_envelope.hpp"
 #include "message_common.hpp"
 #include "pgm/potentials.hpp"
-#include "simd.hpp"
 
 namespace pgm {
 
@@ -80,12 +80,10 @@ void separable_message(const std::vector<double>& x, const std::vector<int>& x_o
         const double q = f.a - yt;
         const auto lo = std::lower_bound(live.x.begin(), live.x.end(), q - w) - live.x.begin();
         const auto hi = std::upper_bound(live.x.begin(), live.x.end(), q + w) - live.x.begin();
-        int n_terms = 0;
-        for (auto s = std::size_t(lo); s < std::size_t(hi); ++s) {
-          const double v = live.in[s] + f(live.x[s] + yt);
-          if (v - m >= detail::kExpFloor) terms[std::size_t(n_terms++)] = v;
-        }
-        m += std::log(detail::sum_exp_below(terms.data(), n_terms, m));
+        std::size_t n_terms = 0;
+        for (auto s = std::size_t(lo); s < std::size_t(hi); ++s)
+          terms[n_terms++] = live.in[s] + f(live.x[s] + yt);
+        m += std::log(detail::run_sum_exp(terms.data(), m, n_terms));
       }
       out[std::size_t(t)] = m;
       if (!argmax.empty()) argmax[std::size_t(t)] = live.state[k];

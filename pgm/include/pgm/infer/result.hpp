@@ -31,6 +31,8 @@ struct InferenceResult {
 
   // How many messages each kernel computed (kernel name -> count).
   std::map<std::string, std::size_t> kernels;
+  // States dropped by a proof that they are in no MAP assignment (TreeBPOptions::prune_for_map).
+  std::size_t pruned_states = 0;
 };
 
 }  // namespace pgm

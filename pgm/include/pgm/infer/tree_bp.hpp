@@ -20,6 +20,18 @@ struct TreeBPOptions {
   // Root of each tree, where the MAP back-tracking starts; by default each component's variable
   // with the smallest index.
   std::optional<int> root;
+  // Max-product only. Before the passes, drops every state that provably belongs to no MAP
+  // assignment: x of variable v goes when
+  //     unary_v(x) + sum over the other variables of their max unary
+  //                + sum over the factors of their max (PairwisePotential::max_log_psi)  <  L,
+  // L the score of a feasible assignment (a greedy pass down each tree). Dropped states are
+  // treated like states evidence rules out, so the kernels skip them; the MAP and log_z do not
+  // change, but the max-marginals of dropped states become 0. The count is in
+  // InferenceResult::pruned_states. A factor whose max is unknown (+inf) turns pruning off.
+  bool prune_for_map = false;
+  // Max-product only: the collect pass and the back-tracking, no distribute pass. The MAP and
+  // log_z are those of the full run; beliefs are left empty. Throws ModelError under Sum.
+  bool map_only = false;
 };
 
 InferenceResult tree_bp(const PairwiseMRF& mrf, const Evidence& evidence, Semiring semiring,
