@@ -110,6 +110,7 @@ MapSolution solve_map(const Eigen::MatrixX3d& P, const std::vector<MapNode>& nod
   }
   pgm::TreeBPOptions bp;
   bp.messages.kernel = kernel;
+  bp.map_only = true;  // only the assignment is wanted: no distribute pass
   const pgm::InferenceResult map = pgm::tree_bp(mrf, evidence, pgm::Semiring::Max, bp);
   out.candidate.resize(n);
   for (std::size_t k = 0; k < n; ++k) out.candidate[k] = keep[k][std::size_t(map.map[k])];
