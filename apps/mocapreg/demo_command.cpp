@@ -30,6 +30,7 @@ struct DemoBody {
   std::string folder;
   double height;
   std::vector<DemoFrame> frames;
+  int walk_frames = 0;  // a walking trial after the poses, registered as one fused set
 };
 
 const std::vector<DemoBody>& demo_bodies() {
@@ -41,7 +42,8 @@ const std::vector<DemoBody>& demo_bodies() {
         {"walk", "walk", {}},
         {"arms_down", "arms_down", {}},
         {"crouch", "crouch", {}},
-        {"walk, 3 missing", "walk", {"LBHD", "RWRB", "LTOE"}}}},
+        {"walk, 3 missing", "walk", {"LBHD", "RWRB", "LTOE"}}},
+       24},
       {"body_190", 1.90, {{"walk, 1.90 m", "walk", {}}}},
   };
   return bodies;
@@ -69,6 +71,19 @@ void write_body_case(const fs::path& dir, const DemoBody& spec, const DemoArgs& 
     c.trial.frames.push_back(mf.positions);
     c.trial.valid.push_back(mf.valid);
     c.motion.frames.push_back(pose);
+  }
+  // A gait cycle at 24 frames, after the poses.
+  synth::FrameOptions walk;
+  walk.lab = c.lab;
+  walk.seed = args.seed + 100;
+  const std::vector<MotionFrame> cycle = spec.walk_frames > 0
+                                             ? synth::walk_cycle(c.body, spec.walk_frames)
+                                             : std::vector<MotionFrame>{};
+  const MarkerTrial t = synth::make_trial(c.body, cycle, walk);
+  for (std::size_t k = 0; k < cycle.size(); ++k) {
+    c.trial.frames.push_back(t.frames[k]);
+    c.trial.valid.push_back(t.valid[k]);
+    c.motion.frames.push_back(cycle[k]);
   }
   c.priors = synth::rough_priors(c.body, synth::default_prior_markers(), 0.010, 0.030, args.seed);
   synth::write_case(dir, c);
@@ -115,12 +130,17 @@ int run_demo(const DemoArgs& args) {
       const TruthFile truth = read_truth(dir / "truth.json");
       if (part_order.empty()) part_order = truth.parts;
       TriMesh mesh = read_mesh(dir / "body.obj");
-      for (std::size_t k = 0; k < body.frames.size(); ++k) {
+      const std::size_t rows_here = body.frames.size() + (body.walk_frames > 0 ? 1 : 0);
+      for (std::size_t k = 0; k < rows_here; ++k) {
+        const bool fused = k == body.frames.size();
         RegisterArgs ra;
         ra.mesh = (dir / "body.obj").string();
         ra.markers = (dir / "trial.c3d").string();
         ra.priors = (dir / "priors.json").string();
         ra.frame = std::to_string(k);
+        if (fused)  // every other frame of the gait cycle, fused
+          ra.frames =
+              std::to_string(k) + ":" + std::to_string(k + std::size_t(body.walk_frames)) + ":2";
         ra.method = args.method;
         ra.marker_set = args.marker_set;
         if (args.skeleton) {
@@ -137,7 +157,10 @@ int run_demo(const DemoArgs& args) {
         for (const auto& m : out.result.markers) found[m.name] = m.vertex;
         const auto errors = marker_errors(found, truth.markers, mesh.V, truth.height_m);
         const auto parts = true_parts(errors, truth);
-        Row row{body.frames[k].label, summarise(errors), out.result.seconds, {}};
+        const std::string label =
+            fused ? "walk, " + std::to_string(body.walk_frames / 2) + " frames fused"
+                  : body.frames[k].label;
+        Row row{label, summarise(errors), out.result.seconds, {}};
         for (std::size_t e = 0; e < errors.size(); ++e) {
           row.by_part[parts[e]].push_back(errors[e].error_mm);
           all_errors.push_back(errors[e].error_mm);

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   r->add_option("-o,--output", reg.output, "RESULT.json to write")->required();
   r->add_option("--frame", reg.frame, "0-based frame index, or 'auto' (least limb flexion)")
       ->capture_default_str();
+  r->add_option("--frames", reg.frames,
+                "A:B:STEP: register frames A, A+STEP, ... before B (0-based) and fuse them");
   r->add_option("--method", reg.method, "registration method")
       ->check(CLI::IsMember({"paper", "articulated"}))
       ->capture_default_str();

@@ -1,9 +1,11 @@
 #include "register_command.hpp"
 
 #include <iostream>
+#include <optional>
 
 #include "pgm/error.hpp"
 #include "registration/frame_choice.hpp"
+#include "registration/fusion.hpp"
 #include "registration/mesh.hpp"
 
 namespace mocapreg {
@@ -41,6 +43,42 @@ std::size_t parse_frame(const std::string& text, const MarkerTrial& trial, const
   return std::size_t(k);
 }
 
+// A:B:STEP (0-based, B excluded, STEP 1 when left out; B may be left out for the end).
+std::vector<std::size_t> parse_frame_range(const std::string& text, const MarkerTrial& trial,
+                                           const std::string& file) {
+  const auto bad = [&] {
+    return pgm::Error("--frames must be A:B or A:B:STEP (0-based, B excluded), not '" + text + "'");
+  };
+  std::vector<long long> v;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t colon = std::min(text.find(':', at), text.size());
+    const std::string part = text.substr(at, colon - at);
+    std::size_t used = 0;
+    long long x = -1;
+    if (!part.empty()) {
+      try {
+        x = std::stoll(part, &used);
+      } catch (const std::exception&) {
+        throw bad();
+      }
+      if (used != part.size() || x < 0) throw bad();
+    }
+    v.push_back(x);
+    at = colon + 1;
+  }
+  if (v.size() < 2 || v.size() > 3 || v[0] < 0) throw bad();
+  const long long n = static_cast<long long>(trial.num_frames());
+  const long long end = v[1] < 0 ? n : std::min(v[1], n), step = v.size() == 3 ? v[2] : 1;
+  if (step < 1) throw bad();
+  std::vector<std::size_t> frames;
+  for (long long f = v[0]; f < end; f += step) frames.push_back(std::size_t(f));
+  if (frames.empty())
+    throw pgm::Error(file + ": --frames " + text + " selects no frame (the file has " +
+                     std::to_string(n) + ")");
+  return frames;
+}
+
 }  // namespace
 
 RegisterOutcome register_frame(const RegisterArgs& a) {
@@ -63,26 +101,41 @@ RegisterOutcome register_frame(const RegisterArgs& a) {
       naming(a.priors, [&] { return Registrar(mesh, candidates, set, priors, options); });
 
   const MarkerTrial trial = read_markers(a.markers);
-  const std::size_t frame = parse_frame(a.frame, trial, set, a.markers);
+  std::vector<std::size_t> frames;
+  if (!a.frames.empty())
+    frames = parse_frame_range(a.frames, trial, a.markers);
+  else
+    frames = {parse_frame(a.frame, trial, set, a.markers)};
 
-  std::vector<Eigen::Matrix3d> rotations;
   if (a.skeleton.empty() != a.motion.empty())
     throw pgm::Error("--skeleton and --motion go together (the ASF and its AMC)");
+  std::optional<Skeleton> skeleton;
+  Motion motion;
   if (!a.skeleton.empty()) {
-    const Skeleton skeleton = read_asf(a.skeleton);
-    const Motion motion = read_amc(a.motion, skeleton);
-    if (frame >= motion.frames.size())
-      throw pgm::Error(a.motion + ": has " + std::to_string(motion.frames.size()) +
-                       " frames, but marker frame " + std::to_string(frame) + " was asked for");
-    rotations = naming(a.skeleton, [&] {
-      return part_rotations(set, skeleton, forward_kinematics(skeleton, motion.frames[frame]));
-    });
+    skeleton = read_asf(a.skeleton);
+    motion = read_amc(a.motion, *skeleton);
   }
 
+  std::vector<Registration> results;
+  for (std::size_t frame : frames) {
+    std::vector<Eigen::Matrix3d> rotations;
+    if (skeleton) {
+      if (frame >= motion.frames.size())
+        throw pgm::Error(a.motion + ": has " + std::to_string(motion.frames.size()) +
+                         " frames, but marker frame " + std::to_string(frame) + " was asked for");
+      rotations = naming(a.skeleton, [&] {
+        return part_rotations(set, *skeleton, forward_kinematics(*skeleton, motion.frames[frame]));
+      });
+    }
+    results.push_back(naming(a.markers + " (frame " + std::to_string(frame) + ")", [&] {
+      return registrar.run(trial.frame(frame), rotations.empty() ? nullptr : &rotations);
+    }));
+  }
   RegisterOutcome out;
-  out.result = naming(a.markers + " (frame " + std::to_string(frame) + ")", [&] {
-    return registrar.run(trial.frame(frame), rotations.empty() ? nullptr : &rotations);
-  });
+  // One vertex per marker over the frames; two frames agree within 0.012 of the height (2 cm).
+  out.result = results.size() == 1
+                   ? results.front()
+                   : fuse_registrations(results, mesh.V, 0.012 * registrar.height());
   RunInfo& info = out.info;
   info.mesh = a.mesh;
   info.markers = a.markers;
@@ -91,8 +144,9 @@ RegisterOutcome register_frame(const RegisterArgs& a) {
   info.skeleton = a.skeleton;
   info.motion = a.motion;
   info.mesh_groups = a.mesh_groups;
-  info.frame = int(frame);
-  info.frame_choice = a.frame == "auto" ? "auto" : "given";
+  info.frame = int(frames.front());
+  info.frames.assign(frames.begin(), frames.end());
+  info.frame_choice = !a.frames.empty() ? "range" : a.frame == "auto" ? "auto" : "given";
   info.metres_per_unit = metres_per_unit(mesh.file_unit);
   info.units = to_string(mesh.file_unit);
 
@@ -111,9 +165,10 @@ int run_register(const RegisterArgs& a) {
   const RegisterOutcome out = register_frame(a);
   write_result(a.output, out.result, out.info);
   if (!a.quiet) {
-    std::cerr << "mocapreg: placed " << out.result.markers.size() << " markers from frame "
-              << out.info.frame << " (" << out.info.frame_choice << ") in " << out.result.seconds
-              << " s";
+    std::cerr << "mocapreg: placed " << out.result.markers.size() << " markers from "
+              << (out.info.frames.size() > 1 ? std::to_string(out.info.frames.size()) + " frames"
+                                             : "frame " + std::to_string(out.info.frame))
+              << " (" << out.info.frame_choice << ") in " << out.result.seconds << " s";
     if (!out.result.missing.empty()) {
       std::cerr << "; missing:";
       for (const auto& m : out.result.missing) std::cerr << " " << m;

@@ -32,7 +32,7 @@ void print_marker_errors(std::ostream& out, const std::vector<registration::Mark
 
 void print_summary_header(std::ostream& out, const std::string& first_column) {
   char line[160];
-  std::snprintf(line, sizeof line, "%-20s %7s %9s %7s %7s %8s %8s\n", first_column.c_str(),
+  std::snprintf(line, sizeof line, "%-22s %7s %9s %7s %7s %8s %8s\n", first_column.c_str(),
                 "markers", "median_mm", "<=20mm", "<=50mm", "max_mm", "time_s");
   out << line;
 }
@@ -41,7 +41,7 @@ void print_summary_row(std::ostream& out, const std::string& label,
                        const registration::ErrorSummary& s, double seconds) {
   char line[160], time[32] = "";
   if (seconds >= 0.0) std::snprintf(time, sizeof time, "%8.2f", seconds);
-  std::snprintf(line, sizeof line, "%-20s %7zu %9.1f %6.0f%% %6.0f%% %8.1f %s\n", label.c_str(),
+  std::snprintf(line, sizeof line, "%-22s %7zu %9.1f %6.0f%% %6.0f%% %8.1f %s\n", label.c_str(),
                 s.count, s.median_mm, 100.0 * s.within_20mm, 100.0 * s.within_50mm, s.max_mm, time);
   out << line;
 }

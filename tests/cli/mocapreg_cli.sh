@@ -9,7 +9,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 
 # The demo writes its cases where asked and prints the per-pose table.
 "$bin" demo --vertices 4000 --keep "$work/demo" -q > "$work/demo.txt" 2>&1 || { cat "$work/demo.txt"; fail "demo"; }
-for row in rest arms_raised walk arms_down crouch "walk, 3 missing" "walk, 1.90 m" all left_foot; do
+for row in rest arms_raised walk arms_down crouch "walk, 3 missing" "walk, 12 frames fused" "walk, 1.90 m" all left_foot; do
   grep -q "^$row " "$work/demo.txt" || fail "demo table has no row '$row'"
 done
 case=$work/demo/body_175
@@ -29,6 +29,13 @@ head -c 3 "$work/r.ply" | grep -q ply || fail "PLY header"
 "$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" \
   --skeleton "$case/skeleton.asf" --motion "$case/motion.amc" -q -o "$work/auto.json" || fail "register --frame auto with skeleton"
 grep -q '"frame_choice": "auto"' "$work/auto.json" || fail "frame auto not recorded"
+
+# Several frames fused: spread and frame counts per marker; the articulated method's confidence.
+"$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" \
+  --frames 6:18:3 --method articulated -q -o "$work/fused.json" || fail "register --frames"
+grep -q '"spread_mm"' "$work/fused.json" && grep -q '"frames": \[' "$work/fused.json" || fail "fused fields"
+grep -q '"confidence"' "$work/fused.json" || fail "confidence"
+"$bin" evaluate "$work/fused.json" --truth "$case/truth.json" --mesh "$case/body.obj" | grep -q "area under the ROC" || fail "evaluate AUC"
 
 # evaluate: per-marker lines and the summary.
 "$bin" evaluate "$work/r.json" --truth "$case/truth.json" --mesh "$case/body.obj" > "$work/eval.txt" || fail "evaluate"
@@ -61,6 +68,8 @@ expect_error "out of range" register --mesh "$case/body.obj" --markers "$case/tr
 expect_error "out of range" "${reg[@]}" --frame 99
 expect_error nothere.obj register --mesh "$work/nothere.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" -o "$work/keep.json"
 expect_error nope "${reg[@]}" --mesh-group nope
+expect_error "selects no frame" "${reg[@]}" --frames 500:600
+expect_error "frames must be" "${reg[@]}" --frames 1:x
 printf 'v 0 0 0\nv 1 0 nan\nf 1 2 1\n' > "$work/nan.obj"
 expect_error nan.obj register --mesh "$work/nan.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" -o "$work/keep.json"
 expect_error motion "${reg[@]}" --skeleton "$case/skeleton.asf"

@@ -9,6 +9,7 @@
 #include "pgm/error.hpp"
 #include "registration/evaluate.hpp"
 #include "registration/frame_choice.hpp"
+#include "registration/fusion.hpp"
 #include "registration/synth.hpp"
 
 using namespace registration;
@@ -385,4 +386,37 @@ TEST(Evaluate, RocAucCountsOrderedPairs) {
   EXPECT_DOUBLE_EQ(s.max_mm, 60.0);
   EXPECT_DOUBLE_EQ(s.within_20mm, 0.5);
   EXPECT_DOUBLE_EQ(s.within_50mm, 0.75);
+}
+
+TEST(Fusion, TakesTheMedoidPerMarker) {
+  Eigen::MatrixX3d V(4, 3);
+  V << 0, 0, 0, 0.001, 0, 0, 0.5, 0, 0, 0, 0.2, 0;
+  const auto frame = [](int a, int b, double conf) {
+    Registration r;
+    PlacedMarker m;
+    m.name = "A", m.vertex = a, m.confidence = conf;
+    r.markers.push_back(m);
+    m.name = "B", m.vertex = b, m.confidence = conf;
+    r.markers.push_back(m);
+    return r;
+  };
+  Registration only_a = frame(0, 3, 1.0);
+  only_a.markers.pop_back();
+  only_a.missing = {"B", "C"};
+  // A at vertices 0, 1, 2, 0: the medoid is 0 (the least summed distance); B at 3 three times.
+  const Registration f =
+      fuse_registrations({frame(0, 3, 1.0), frame(1, 3, 0.5), frame(2, 3, 1.0), only_a}, V, 0.01);
+  ASSERT_EQ(f.markers.size(), 2u);
+  const PlacedMarker* a = f.find("A");
+  const PlacedMarker* b = f.find("B");
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->vertex, 0);
+  EXPECT_EQ(a->frames, 4);
+  EXPECT_DOUBLE_EQ(a->spread, 0.001);  // distances 0, 0.001, 0.5, 0: the median (upper) is 0.001
+  EXPECT_DOUBLE_EQ(a->confidence, (3.5 / 4.0) * (3.0 / 4.0));  // mean confidence x share close
+  EXPECT_EQ(b->vertex, 3);
+  EXPECT_DOUBLE_EQ(b->spread, 0.0);
+  EXPECT_EQ(b->frames, 3);
+  EXPECT_EQ(f.missing, (std::vector<std::string>{"C"}));
+  EXPECT_THROW(fuse_registrations({}, V, 0.01), pgm::Error);
 }

@@ -67,6 +67,8 @@ struct PlacedMarker {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // the vertex, metres
   double confidence = -1.0;    // 0-1 (articulated method), -1 when not computed
   double fit_residual = -1.0;  // articulated: |V[vertex] - y_k| in metres, -1 when not computed
+  double spread = -1.0;        // fused frames: median distance of the frames' vertices (metres)
+  int frames = 1;              // frames that placed the marker
 };
 
 struct StepReport {

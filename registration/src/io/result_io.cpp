@@ -62,6 +62,10 @@ void write_result(const std::filesystem::path& path, const Registration& r, cons
                {"step", m.step},
                {"prior_vertex", m.prior_vertex}};
     if (m.confidence >= 0.0) jm["confidence"] = m.confidence;
+    if (m.spread >= 0.0) {
+      jm["spread_mm"] = m.spread * 1000.0;
+      jm["frames"] = m.frames;
+    }
     markers.push_back(jm);
   }
   json steps = json::array();
@@ -94,6 +98,7 @@ void write_result(const std::filesystem::path& path, const Registration& r, cons
         {"mesh_groups", info.mesh_groups},
         {"markers", info.markers},
         {"frame", info.frame},
+        {"frames", info.frames},
         {"frame_choice", info.frame_choice},
         {"priors", info.priors},
         {"marker_set", info.marker_set},
