@@ -6,6 +6,17 @@ include(GoogleTest)
 set(PGMREG_TEST_DEFS PGMREG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PGMREG_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 file(GLOB PGM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pgm/*.cpp)
+# Tests at full size (24,000 states per variable) run in the release build only: under the
+# sanitizers they take many minutes.
+file(GLOB PGM_LARGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pgm/large_*.cpp)
+list(REMOVE_ITEM PGM_TEST_SOURCES ${PGM_LARGE_TEST_SOURCES})
+if(PGM_LARGE_TEST_SOURCES)
+  add_executable(pgm_large_tests ${PGM_LARGE_TEST_SOURCES})
+  target_include_directories(pgm_large_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/pgm/src)
+  target_compile_definitions(pgm_large_tests PRIVATE ${PGMREG_TEST_DEFS})
+  target_link_libraries(pgm_large_tests PRIVATE pgm GTest::gtest_main pgmreg_warnings)
+  gtest_discover_tests(pgm_large_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "large;pgm")
+endif()
 add_executable(pgm_tests ${PGM_TEST_SOURCES})
 target_include_directories(pgm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/pgm/src)
 target_compile_definitions(pgm_tests PRIVATE ${PGMREG_TEST_DEFS})
