@@ -12,7 +12,7 @@ if(PGM_BENCH_SOURCES)
   if(TARGET registration)
     target_link_libraries(pgm_bench PRIVATE registration)
     # BM_Bound/vector_loop is the compiler's own vectorised loop, and GCC vectorises sqrt only
-    # without errno (the library's kernels take their roots in explicit vector instructions).
+    # without errno (pgm's own sources are compiled the same way, pgm/CMakeLists.txt).
     set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/pgm_message_bench.cpp
                                 PROPERTIES COMPILE_OPTIONS -fno-math-errno)
   endif()

@@ -61,7 +61,8 @@ pgm::PairwiseMRF ising(int side, double coupling) {
   }
   for (auto [a, b] : pgm::grid_edges(side, side)) {
     const double j = coupling * u(rng);
-    m.add_edge(a, b, std::make_shared<pgm::TablePotential>(2, 2, std::vector<double>{j, -j, -j, j}));
+    m.add_edge(a, b,
+               std::make_shared<pgm::TablePotential>(2, 2, std::vector<double>{j, -j, -j, j}));
   }
   return m;
 }
@@ -85,7 +86,8 @@ void BM_LoopyIsing100(benchmark::State& state) {
 BENCHMARK(BM_LoopyIsing100)->ArgName("residual")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 std::filesystem::path uai_instance(const std::string& name) {
-  return std::filesystem::path(PGMREG_SOURCE_DIR) / ".." / "shared" / "data" / "uai" / "uai2014" / name;
+  return std::filesystem::path(PGMREG_SOURCE_DIR) / ".." / "shared" / "data" / "uai" / "uai2014" /
+         name;
 }
 
 void BM_JunctionTree(benchmark::State& state, const std::string& name, pgm::Semiring semiring) {
@@ -96,18 +98,23 @@ void BM_JunctionTree(benchmark::State& state, const std::string& name, pgm::Semi
   }
   const auto model = pgm::read_uai_model(path);
   const auto plan = pgm::plan_junction_tree(model.graph, {});
-  for (auto _ : state) benchmark::DoNotOptimize(pgm::junction_tree(model.graph, {}, semiring).log_z);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(pgm::junction_tree(model.graph, {}, semiring).log_z);
   state.counters["width"] = double(plan.width);
   state.counters["clique_entries"] = double(plan.largest_clique_states);
 }
 BENCHMARK_CAPTURE(BM_JunctionTree, Grids_11_sum, std::string("Grids_11.uai"), pgm::Semiring::Sum)
-    ->Unit(benchmark::kMillisecond)->Iterations(1);
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_JunctionTree, Grids_12_sum, std::string("Grids_12.uai"), pgm::Semiring::Sum)
-    ->Unit(benchmark::kMillisecond)->Iterations(1);
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_JunctionTree, Grids_14_sum, std::string("Grids_14.uai"), pgm::Semiring::Sum)
-    ->Unit(benchmark::kMillisecond)->Iterations(1);
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_JunctionTree, Grids_11_max, std::string("Grids_11.uai"), pgm::Semiring::Max)
-    ->Unit(benchmark::kMillisecond)->Iterations(1);
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace
 

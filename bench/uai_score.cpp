@@ -61,8 +61,8 @@ int main(int argc, char** argv) {
   }
   try {
     const std::string model = argv[1], evid = argv[2], task = argv[3];
-    const pgm::FactorGraph g = model.ends_with(".fg") ? pgm::read_libdai_fg(model)
-                                                      : pgm::read_uai_model(model).graph;
+    const pgm::FactorGraph g =
+        model.ends_with(".fg") ? pgm::read_libdai_fg(model) : pgm::read_uai_model(model).graph;
     pgm::Evidence ev;
     if (evid != "-") ev = pgm::read_uai_evidence(evid, g).at(0);
     const auto ours = pgm::read_uai_result(argv[4]).solutions.at(0);

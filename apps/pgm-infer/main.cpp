@@ -21,7 +21,8 @@
 namespace {
 
 struct Options {
-  std::string model, evidence, output, task = "MAR", algo = "auto", schedule = "residual", kernel = "auto";
+  std::string model, evidence, output, task = "MAR", algo = "auto", schedule = "residual",
+                                       kernel = "auto";
   bool json = false;
   int threads = 0;
   double tolerance = 1e-9, damping = 0.0, clique_mib = 1024.0;
@@ -37,8 +38,12 @@ pgm::FactorGraph read_model(const std::filesystem::path& path) {
 nlohmann::json answer_json(pgm::UaiTask task, const pgm::InferenceResult& r) {
   nlohmann::json j;
   switch (task) {
-    case pgm::UaiTask::PR: j["log10_z"] = r.log_z / std::log(10.0); break;
-    case pgm::UaiTask::MAR: j["marginals"] = r.beliefs; break;
+    case pgm::UaiTask::PR:
+      j["log10_z"] = r.log_z / std::log(10.0);
+      break;
+    case pgm::UaiTask::MAR:
+      j["marginals"] = r.beliefs;
+      break;
     case pgm::UaiTask::MAP:
       j["map"] = r.map;
       j["log10_score"] = r.log_z / std::log(10.0);
@@ -62,14 +67,15 @@ int run(const Options& o) {
 
   pgm::SolveOptions solve;
   solve.algorithm = pgm::algorithm_from_string(o.algo);
-  solve.loopy.schedule = o.schedule == "flooding" ? pgm::LoopySchedule::Flooding
-                                                  : pgm::LoopySchedule::Residual;
+  solve.loopy.schedule =
+      o.schedule == "flooding" ? pgm::LoopySchedule::Flooding : pgm::LoopySchedule::Residual;
   if (o.schedule != "flooding" && o.schedule != "residual")
     throw pgm::Error("unknown schedule '" + o.schedule + "' (expected flooding or residual)");
   solve.loopy.tolerance = o.tolerance;
   solve.loopy.damping = o.damping;
   solve.loopy.max_iterations = o.max_iterations;
-  solve.loopy.messages.kernel = solve.tree.messages.kernel = pgm::message_kernel_from_string(o.kernel);
+  solve.loopy.messages.kernel = solve.tree.messages.kernel =
+      pgm::message_kernel_from_string(o.kernel);
   if (!(o.clique_mib > 0)) throw pgm::Error("--max-clique-mib must be positive");
   solve.junction_tree.max_clique_bytes = static_cast<std::size_t>(o.clique_mib * 1024 * 1024);
 
@@ -96,7 +102,8 @@ int run(const Options& o) {
                 << " iterations, residual " << r.residual << ")";
     std::cerr << '\n';
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   auto write = [&](std::ostream& out) {
     if (o.json) {
@@ -123,8 +130,10 @@ int run(const Options& o) {
       for (const auto& r : results) out << solution_line(*task, r);
     }
   };
-  if (o.output.empty() || o.output == "-") write(std::cout);
-  else pgm::write_file_atomically(o.output, write);
+  if (o.output.empty() || o.output == "-")
+    write(std::cout);
+  else
+    pgm::write_file_atomically(o.output, write);
   return 0;
 }
 
@@ -140,8 +149,10 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", o.output, "output file (default: standard output)");
   app.add_flag("--json", o.json, "write JSON with the algorithm, convergence and timing");
   app.add_option("--threads", o.threads, "OpenMP threads (default: all cores)");
-  app.add_option("--schedule", o.schedule, "loopy BP schedule: residual or flooding")->capture_default_str();
-  app.add_option("--tol", o.tolerance, "loopy BP tolerance (message max-norm)")->capture_default_str();
+  app.add_option("--schedule", o.schedule, "loopy BP schedule: residual or flooding")
+      ->capture_default_str();
+  app.add_option("--tol", o.tolerance, "loopy BP tolerance (message max-norm)")
+      ->capture_default_str();
   app.add_option("--max-iter", o.max_iterations, "loopy BP iteration cap")->capture_default_str();
   app.add_option("--damping", o.damping, "loopy BP damping in [0, 1)")->capture_default_str();
   app.add_option("--max-clique-mib", o.clique_mib, "junction tree: largest clique table allowed")

@@ -111,8 +111,10 @@ TEST(Models, TablePotentialKernelMatchesReference) {
         EXPECT_EQ(t.message(dir, s, in, fast, {}), MessageKernel::DenseTable);
         reference_message(t, dir, s, in, ref);
         for (std::size_t k = 0; k < n_out; ++k) {
-          if (std::isinf(ref[k])) EXPECT_EQ(fast[k], ref[k]);
-          else EXPECT_NEAR(fast[k], ref[k], 1e-12);
+          if (std::isinf(ref[k]))
+            EXPECT_EQ(fast[k], ref[k]);
+          else
+            EXPECT_NEAR(fast[k], ref[k], 1e-12);
         }
       }
   }
@@ -123,9 +125,12 @@ TEST(Models, TablePotentialKernelMatchesReference) {
 TEST(Solve, AutoPicksExactAlgorithms) {
   std::mt19937 rng(4);
   const auto cards = random_models::random_cards(6, 3, rng);
-  const auto tree = random_models::pairwise_on(cards, random_models::random_forest(6, rng, 0.0), rng).to_factor_graph();
+  const auto tree =
+      random_models::pairwise_on(cards, random_models::random_forest(6, rng, 0.0), rng)
+          .to_factor_graph();
   EXPECT_EQ(solve(tree, {}, Semiring::Sum).algorithm, "tree_bp");
-  const auto loop = random_models::pairwise_on(cards, {{0, 1}, {1, 2}, {2, 0}, {3, 4}}, rng).to_factor_graph();
+  const auto loop =
+      random_models::pairwise_on(cards, {{0, 1}, {1, 2}, {2, 0}, {3, 4}}, rng).to_factor_graph();
   const auto r = solve(loop, {}, Semiring::Sum);
   EXPECT_EQ(r.algorithm, "junction_tree");
   EXPECT_TRUE(r.exact);

@@ -26,10 +26,10 @@ void write_priors(const std::filesystem::path& path, const std::map<std::string,
 struct RunInfo {
   std::string mesh, markers, priors, marker_set, skeleton, motion;  // input paths (or names)
   std::vector<std::string> mesh_groups;
-  int frame = -1;                   // 0-based frame index in the marker file (the first, when fused)
+  int frame = -1;  // 0-based frame index in the marker file (the first, when fused)
   std::vector<std::size_t> frames;  // every frame registered
-  std::string frame_choice;      // "given" or "auto"
-  double metres_per_unit = 1.0;  // of the mesh file: positions are written in its units
+  std::string frame_choice;         // "given" or "auto"
+  double metres_per_unit = 1.0;     // of the mesh file: positions are written in its units
   std::string units = "m";
 };
 
