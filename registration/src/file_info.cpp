@@ -2,6 +2,7 @@
 // so the summary shows exactly what the registration would see.
 
 #include "registration/file_info.hpp"
+#include "path_util.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -24,13 +25,6 @@
 namespace registration {
 
 namespace {
-
-std::string lower_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
 
 std::string upper(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
@@ -73,7 +67,7 @@ std::string describe_markers(const std::filesystem::path& path) {
   const MarkerTrial trial = read_markers(path);
   const std::size_t frames = trial.num_frames();
   std::ostringstream out;
-  out << path.string() << ": " << upper(lower_extension(path).substr(1))
+  out << path.string() << ": " << upper(detail::lower_extension(path).substr(1))
       << " marker trajectories\n";
   out << "  frames:   " << frames;
   if (frames > 0)
@@ -209,7 +203,7 @@ std::string describe_mesh(const std::filesystem::path& path) {
   const std::string length_unit = known ? "m" : "file units";
 
   std::ostringstream out;
-  const std::string ext = lower_extension(path);
+  const std::string ext = detail::lower_extension(path);
   out << path.string() << ": mesh" << (ext.size() > 1 ? " (" + upper(ext.substr(1)) + ")" : "")
       << '\n';
   out << "  vertices:  " << mesh.num_vertices() << '\n';
@@ -250,7 +244,7 @@ std::string describe_mesh(const std::filesystem::path& path) {
 
 std::string describe_file(const std::filesystem::path& path,
                           const std::filesystem::path& asf_path) {
-  const std::string ext = lower_extension(path);
+  const std::string ext = detail::lower_extension(path);
   if (ext == ".amc") return describe_motion(path, asf_path);
   if (!asf_path.empty())
     throw pgm::Error(path.string() + ": a skeleton (" + asf_path.string() +

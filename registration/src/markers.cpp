@@ -1,4 +1,5 @@
 #include "registration/markers.hpp"
+#include "path_util.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -18,13 +19,6 @@ bool is_padding(char c) {
 int index_of(const std::vector<std::string>& names, const std::string& name) {
   const auto it = std::find(names.begin(), names.end(), name);
   return it == names.end() ? -1 : static_cast<int>(it - names.begin());
-}
-
-std::string lower_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
 }
 
 }  // namespace
@@ -54,7 +48,7 @@ MarkerFrame MarkerTrial::frame(std::size_t index) const {
 }
 
 MarkerTrial read_markers(const std::filesystem::path& path) {
-  const std::string ext = lower_extension(path);
+  const std::string ext = detail::lower_extension(path);
   if (ext == ".c3d") return read_c3d(path);
   if (ext == ".trc") return read_trc(path);
   if (ext == ".csv") return read_marker_csv(path);

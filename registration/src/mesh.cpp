@@ -1,6 +1,7 @@
 // read_mesh (format dispatch, checks, units) and the small mesh queries.
 
 #include "registration/mesh.hpp"
+#include "path_util.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -45,13 +46,6 @@ std::string read_file_bytes(const std::filesystem::path& path) {
 
 namespace {
 
-std::string lower_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
 // A PLY starts with "ply" and a line end, whatever the file is called.
 bool starts_like_ply(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -62,7 +56,7 @@ bool starts_like_ply(const std::filesystem::path& path) {
 }
 
 TriMesh read_raw(const std::filesystem::path& path) {
-  const std::string ext = lower_extension(path);
+  const std::string ext = detail::lower_extension(path);
   if (ext == ".obj") return detail::read_obj_file(path);
   if (ext == ".ply" || starts_like_ply(path)) return detail::read_ply_file(path);
   detail::check_readable(path);  // the same "cannot open" errors as the other formats

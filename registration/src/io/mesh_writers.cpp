@@ -27,22 +27,6 @@ void put_xyz(std::ostream& out, const Eigen::Vector3d& p) {
   put_number(out, p.z());
 }
 
-const char* unit_symbol(LengthUnit unit) {
-  switch (unit) {
-    case LengthUnit::Metre:
-      return "m";
-    case LengthUnit::Decimetre:
-      return "dm";
-    case LengthUnit::Centimetre:
-      return "cm";
-    case LengthUnit::Millimetre:
-      return "mm";
-    case LengthUnit::Auto:
-      break;
-  }
-  return "?";
-}
-
 // Refuses what would make a broken file: a face out of range or a non-finite coordinate.
 void check_writable(const std::filesystem::path& path, const TriMesh& mesh,
                     const std::vector<ColouredPoint>& points) {
@@ -70,7 +54,7 @@ void write_ply(const std::filesystem::path& path, const TriMesh& mesh,
   const double scale = 1.0 / metres_per_unit(unit);
   constexpr int kGrey = 190;  // the mesh, so the coloured points stand out
   pgm::write_file_atomically(path, [&](std::ostream& out) {
-    out << "ply\nformat ascii 1.0\ncomment written by pgmreg; lengths in " << unit_symbol(unit)
+    out << "ply\nformat ascii 1.0\ncomment written by pgmreg; lengths in " << to_string(unit)
         << "\ncomment the first " << mesh.V.rows() << " vertices are the mesh's, the other "
         << points.size() << " are marked points\n"
         << "element vertex " << mesh.V.rows() + static_cast<Eigen::Index>(points.size()) << '\n'
@@ -107,7 +91,7 @@ void write_obj(const std::filesystem::path& path, const TriMesh& mesh, LengthUni
                        "' (an OBJ group name is words separated by single spaces)");
   const double scale = 1.0 / metres_per_unit(unit);
   pgm::write_file_atomically(path, [&](std::ostream& out) {
-    out << "# written by pgmreg; lengths in " << unit_symbol(unit) << '\n';
+    out << "# written by pgmreg; lengths in " << to_string(unit) << '\n';
     for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
       out << "v ";
       put_xyz(out, mesh.V.row(v).transpose() * scale);
