@@ -53,10 +53,9 @@ void Registrar::refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix
   const auto q = [&](std::size_t k) -> Eigen::Vector3d { return Q.row(cand[k]); };
   const double sigma = options_.fit_sigma_frac * height_, delta = options_.fit_delta_frac * height_;
 
-  // Coarse to fine: rigid ICP of the whole marker set onto the offset surface, then of each body
-  // part, then of each segment, each level starting from the last. A large group cannot slide
-  // along the skin the way one segment's few markers can, so the coarse levels correct rough
-  // priors; the fine ones follow the pose.
+  // Coarse to fine: rigid ICP of the trunk onto the offset surface, then of each segment, each
+  // level starting from the last. The trunk's many markers cannot slide along the skin the way
+  // one segment's few can, so that level corrects rough priors; the segments follow the pose.
   TriMesh offset_points;
   offset_points.V = Q;
   std::vector<int> all(std::size_t(Q.rows()));
