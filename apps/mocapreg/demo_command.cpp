@@ -187,7 +187,8 @@ int run_demo(const DemoArgs& args) {
   for (const Row& r : rows) print_summary_row(std::cout, r.label, r.summary, r.seconds);
   print_summary_row(std::cout, "all", summarise(all_errors));
   if (!all_scores.empty())
-    std::cout << "confidence: area under the ROC curve for error > 30 mm: "
+    std::cout << "confidence (the " << all_scores.size()
+              << " placements that have one): area under the ROC curve for error > 30 mm: "
               << roc_auc(all_scores, all_bad) << "\n";
 
   std::cout << "\nMedian error per body part (mm; '-' where the pose has no marker there):\n";
