@@ -115,8 +115,7 @@ int run_demo(const DemoArgs& args) {
     std::map<std::string, std::vector<double>> by_part;
   };
   std::vector<Row> rows;
-  std::vector<double> all_errors, all_scores;
-  std::vector<bool> all_bad;
+  std::vector<double> all_errors, all_confidence, scored_errors;
   std::vector<std::string> part_order;
   try {
     for (const DemoBody& body : demo_bodies()) {
@@ -166,8 +165,8 @@ int run_demo(const DemoArgs& args) {
           all_errors.push_back(errors[e].error_mm);
           const PlacedMarker* placed = out.result.find(errors[e].name);
           if (placed && placed->confidence >= 0.0) {
-            all_scores.push_back(1.0 - placed->confidence);
-            all_bad.push_back(errors[e].error_mm > 30.0);
+            all_confidence.push_back(placed->confidence);
+            scored_errors.push_back(errors[e].error_mm);
           }
         }
         if (!args.quiet)
@@ -186,10 +185,7 @@ int run_demo(const DemoArgs& args) {
   print_summary_header(std::cout, "pose");
   for (const Row& r : rows) print_summary_row(std::cout, r.label, r.summary, r.seconds);
   print_summary_row(std::cout, "all", summarise(all_errors));
-  if (!all_scores.empty())
-    std::cout << "confidence (the " << all_scores.size()
-              << " placements that have one): area under the ROC curve for error > 30 mm: "
-              << roc_auc(all_scores, all_bad) << "\n";
+  std::cout << describe_confidence(all_confidence, scored_errors);
 
   std::cout << "\nMedian error per body part (mm; '-' where the pose has no marker there):\n";
   char cell[64];

@@ -39,17 +39,13 @@ int run_evaluate(const EvaluateArgs& a) {
     if (!parts[k].empty()) by_part[parts[k]].push_back(errors[k].error_mm);
   for (const std::string& p : truth.parts)
     if (by_part.count(p)) print_summary_row(std::cout, p, summarise(by_part[p]));
-  if (!result.confidence.empty()) {
-    std::vector<double> score;
-    std::vector<bool> bad;
-    for (const auto& e : errors)
-      if (const auto c = result.confidence.find(e.name); c != result.confidence.end()) {
-        score.push_back(1.0 - c->second);
-        bad.push_back(e.error_mm > 30.0);
-      }
-    std::cout << "confidence: area under the ROC curve for error > 30 mm: " << roc_auc(score, bad)
-              << " (nan: no placement on one side)\n";
-  }
+  std::vector<double> confidence, scored_errors;
+  for (const auto& e : errors)
+    if (const auto c = result.confidence.find(e.name); c != result.confidence.end()) {
+      confidence.push_back(c->second);
+      scored_errors.push_back(e.error_mm);
+    }
+  std::cout << describe_confidence(confidence, scored_errors);
   std::size_t unscored = 0;
   for (const auto& [name, v] : result.vertex) unscored += !truth.markers.count(name);
   if (unscored)

@@ -71,7 +71,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   d->add_option("--keep", demo.keep, "write the generated cases to this folder and keep them");
   d->add_option("--marker-set", demo.marker_set, "marker set JSON (default: built-in CMU41)");
-  d->add_flag("--skeleton", demo.skeleton, "use the generated skeleton's motion (M_p per part)");
+  d->add_flag("--skeleton,!--no-skeleton", demo.skeleton,
+              "register with the generated skeleton's motion (bone rotations; default) or from "
+              "the markers alone");
   d->add_flag("-q,--quiet", demo.quiet, "no progress on standard error");
 
   mocapreg::EvaluateArgs eval;

@@ -118,17 +118,15 @@ RegisterOutcome register_frame(const RegisterArgs& a) {
 
   std::vector<Registration> results;
   for (std::size_t frame : frames) {
-    std::vector<Eigen::Matrix3d> rotations;
+    std::optional<BoneRotations> bones;
     if (skeleton) {
       if (frame >= motion.frames.size())
         throw pgm::Error(a.motion + ": has " + std::to_string(motion.frames.size()) +
                          " frames, but marker frame " + std::to_string(frame) + " was asked for");
-      rotations = naming(a.skeleton, [&] {
-        return part_rotations(set, *skeleton, forward_kinematics(*skeleton, motion.frames[frame]));
-      });
+      bones = bone_rotations(*skeleton, forward_kinematics(*skeleton, motion.frames[frame]));
     }
     results.push_back(naming(a.markers + " (frame " + std::to_string(frame) + ")", [&] {
-      return registrar.run(trial.frame(frame), rotations.empty() ? nullptr : &rotations);
+      return registrar.run(trial.frame(frame), bones ? &*bones : nullptr);
     }));
   }
   RegisterOutcome out;

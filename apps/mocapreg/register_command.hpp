@@ -12,7 +12,7 @@ namespace mocapreg {
 struct RegisterArgs {
   std::string mesh, markers, priors, marker_set, skeleton, motion, output, export_ply;
   std::vector<std::string> mesh_groups;
-  std::string mesh_units = "auto", frame = "auto", method = "paper", kernel = "auto";
+  std::string mesh_units = "auto", frame = "auto", method = "articulated", kernel = "auto";
   std::string frames;  // A:B:STEP: register these frames and fuse them (overrides frame)
   double delta_frac = 0.02, sigma_frac = 0.02;
   bool quiet = false;

@@ -1,5 +1,5 @@
-// The articulated method (registrar.hpp): the paper's answer refined by alternating a rigid fit
-// of each marker-set segment with exact max-product over the markers.
+// The articulated method (registrar.hpp): the paper's answer refined by fitting the marker set's
+// segments to the frame as an articulated body, alternated with exact max-product.
 
 #include <algorithm>
 #include <chrono>
@@ -11,12 +11,17 @@
 #include "registration/mesh.hpp"
 #include "registration/prior.hpp"
 #include "registration/registrar.hpp"
+#include "segment_fit.hpp"
 
 namespace registration {
+using detail::SegmentFitOptions;
+using detail::SegmentFitter;
+using detail::SegmentMap;
 
-void Registrar::refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix3d>* rotations,
+void Registrar::refine(const MarkerFrame& frame, const BoneRotations* bones,
                        Registration& result) const {
-  if (set_.segments().empty() || result.markers.size() < 3) return;
+  const auto& segments = set_.segments();
+  if (segments.empty() || result.markers.size() < 3) return;
   const auto t0 = std::chrono::steady_clock::now();
   // The placed markers (in result order), their frame positions and current candidates.
   const std::size_t n = result.markers.size();
@@ -28,12 +33,18 @@ void Registrar::refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix
     z[k] = frame.positions.col(frame.find(m.name));
     cand[k] = state_of_vertex_[std::size_t(m.vertex)];
   }
-  std::vector<std::vector<int>> members;  // the segments' placed markers
-  for (const SegmentDef& seg : set_.segments()) {
-    std::vector<int> slots;
-    for (int m : seg.markers)
-      if (slot_of_marker[std::size_t(m)] >= 0) slots.push_back(slot_of_marker[std::size_t(m)]);
-    members.push_back(std::move(slots));
+  const std::size_t n_seg = segments.size();
+  std::vector<std::vector<int>> members(n_seg);  // the segments' placed markers (slots)
+  std::vector<const Eigen::Matrix3d*> seg_bone(n_seg, nullptr);
+  std::vector<char> in_trunk(n_seg, 1);  // every marker of the segment is in a trunk part
+  const auto& tp = set_.trunk_parts();
+  for (std::size_t g = 0; g < n_seg; ++g) {
+    for (int m : segments[g].markers) {
+      if (slot_of_marker[std::size_t(m)] >= 0) members[g].push_back(slot_of_marker[std::size_t(m)]);
+      if (std::find(tp.begin(), tp.end(), set_.part_of(m)) == tp.end()) in_trunk[g] = 0;
+    }
+    if (bones && !segments[g].bone.empty())
+      seg_bone[g] = &bone_rotation(*bones, segments[g].bone, "segment " + segments[g].name);
   }
 
   // The MRF's tree: markers that share a segment, shortest (most rigid) distances first, Prim
@@ -48,124 +59,108 @@ void Registrar::refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix
   const pgm::SpanningTree tree = pgm::minimum_spanning_tree(int(n), graph, std::max(root, 0));
 
   // Markers sit off the skin along the normal: candidates are the vertices moved out as far.
-  const double scale = result.scale;
+  double scale = result.scale;  // searched again in the first round
   const Eigen::MatrixX3d Q = P_ + (scale * options_.marker_offset) * N_;
   const auto q = [&](std::size_t k) -> Eigen::Vector3d { return Q.row(cand[k]); };
   const double sigma = options_.fit_sigma_frac * height_, delta = options_.fit_delta_frac * height_;
-
-  // Coarse to fine: rigid ICP of the trunk onto the offset surface, then of each segment, each
-  // level starting from the last. The trunk's many markers cannot slide along the skin the way
-  // one segment's few can, so that level corrects rough priors; the segments follow the pose.
+  const double accept = options_.fit_accept_frac * height_;
   TriMesh offset_points;
   offset_points.V = Q;
   std::vector<int> all(std::size_t(Q.rows()));
   for (std::size_t s = 0; s < all.size(); ++s) all[s] = int(s);
   const VertexIndex nearest_offset(offset_points, all);
-  std::optional<Eigen::Matrix3d> skeleton_to_frame;
-  // A segment's rotation (template -> frame): its bone's when known, else fitted.
-  const auto segment_rotation = [&](int seg, const Eigen::Matrix3Xd& xs,
-                                    const Eigen::Matrix3Xd& zs) -> std::optional<Eigen::Matrix3d> {
-    if (seg >= 0 && skeleton_to_frame && set_.segments()[std::size_t(seg)].part >= 0)
-      return Eigen::Matrix3d(*skeleton_to_frame *
-                             (*rotations)[std::size_t(set_.segments()[std::size_t(seg)].part)]);
-    return fit_rotation(xs, zs);
-  };
+
+  std::vector<char> trunk_held(n, 0);  // placed by the trunk's rigid fit
+  // First the trunk (pelvis, torso, back, head) as one rigid body, by ICP onto the offset
+  // surface: its many markers cannot slide along the skin the way one segment's few can, so this
+  // corrects rough priors. A trunk that does not fit rigidly (a bent spine) keeps the paper's.
   {
-    // The trunk: the parts that move together in every pose (pelvis, torso, back, head).
-    std::vector<std::vector<int>> trunk(1);
-    const auto& tp = set_.trunk_parts();
+    std::vector<int> slots;
     for (std::size_t k = 0; k < n; ++k)
       if (std::find(tp.begin(), tp.end(), set_.part_of(set_.find(result.markers[k].name))) !=
           tp.end())
-        trunk[0].push_back(int(k));
-    for (const auto* level : {&trunk, &members}) {
-      std::vector<int> next = cand;
-      for (std::size_t g = 0; g < level->size(); ++g) {
-        const auto& slots = (*level)[g];
-        const int seg = level == &members ? int(g) : -1;
-        if (slots.size() < 3) continue;
-        std::vector<int> target(slots.size());
-        for (std::size_t a = 0; a < slots.size(); ++a) target[a] = cand[std::size_t(slots[a])];
-        double rms = INFINITY;
-        for (int it = 0; it < 30; ++it) {
-          Eigen::Matrix3Xd xs(3, Eigen::Index(slots.size())), zs(3, Eigen::Index(slots.size()));
-          for (std::size_t a = 0; a < slots.size(); ++a) {
-            xs.col(Eigen::Index(a)) = Q.row(target[a]).transpose();
-            zs.col(Eigen::Index(a)) = z[std::size_t(slots[a])];
-          }
-          const auto rot = segment_rotation(seg, xs, zs);
-          if (!rot) break;
-          const Eigen::Vector3d xc = xs.rowwise().mean(), zc = zs.rowwise().mean();
-          bool moved = false;
-          double squared = 0.0;
-          for (std::size_t a = 0; a < slots.size(); ++a) {
-            const Eigen::Vector3d mapped =
-                xc + scale * (rot->transpose() * (z[std::size_t(slots[a])] - zc));
-            const int t = nearest_offset.nearest(mapped);
-            moved = moved || t != target[a];
-            target[a] = t;
-            squared += (Q.row(t).transpose() - mapped).squaredNorm();
-          }
-          rms = std::sqrt(squared / double(slots.size()));
-          if (!moved) break;
-        }
-        // A group that does not move rigidly in this frame (a bent spine) fits badly: keep what
-        // the finer levels and the paper's steps say instead.
-        if (rms > options_.fit_accept_frac * height_) continue;
-        for (std::size_t a = 0; a < slots.size(); ++a) next[std::size_t(slots[a])] = target[a];
-      }
-      cand = next;
-      // With a skeleton, the root part's markers after the trunk's fit give G (skeleton axes ->
-      // frame axes), and from then on a segment moved by a bone turns as the bone does: only
-      // its position is fitted.
-      std::vector<int> root_slots;
-      for (std::size_t k = 0; k < n; ++k)
-        if (set_.part_of(set_.find(result.markers[k].name)) == set_.root_part())
-          root_slots.push_back(int(k));
-      if (level == &trunk && rotations && root_slots.size() >= 3) {
-        Eigen::Matrix3Xd xs(3, Eigen::Index(root_slots.size())),
-            zs(3, Eigen::Index(root_slots.size()));
-        for (std::size_t a = 0; a < root_slots.size(); ++a) {
-          xs.col(Eigen::Index(a)) = q(std::size_t(root_slots[a]));
-          zs.col(Eigen::Index(a)) = z[std::size_t(root_slots[a])];
-        }
-        if (const auto m = fit_rotation(xs, zs))
-          skeleton_to_frame = *m * (*rotations)[std::size_t(set_.root_part())].transpose();
-      }
-    }
-  }
-
-  std::vector<Eigen::Vector3d> y(n);
-  std::vector<int> fits(n, 0);  // segments whose rigid fit placed the marker, last round
-  int rounds = 0;
-  while (rounds < options_.max_fit_iterations) {
-    ++rounds;
-    // Each segment's rotation (template -> frame) and the template point of each of its markers;
-    // a marker in several segments (a joint) takes their mean, one in none keeps its place.
-    std::vector<Eigen::Vector3d> sum(n, Eigen::Vector3d::Zero());
-    std::vector<int> count(n, 0);
-    for (std::size_t g = 0; g < members.size(); ++g) {
-      const auto& slots = members[g];
-      if (slots.size() < 3) continue;
+        slots.push_back(int(k));
+    std::vector<int> target(slots.size());
+    for (std::size_t a = 0; a < slots.size(); ++a) target[a] = cand[std::size_t(slots[a])];
+    double rms = INFINITY;
+    for (int it = 0; it < 30 && slots.size() >= 3; ++it) {
       Eigen::Matrix3Xd xs(3, Eigen::Index(slots.size())), zs(3, Eigen::Index(slots.size()));
       for (std::size_t a = 0; a < slots.size(); ++a) {
-        xs.col(Eigen::Index(a)) = q(std::size_t(slots[a]));
+        xs.col(Eigen::Index(a)) = Q.row(target[a]).transpose();
         zs.col(Eigen::Index(a)) = z[std::size_t(slots[a])];
       }
-      const auto rot = segment_rotation(int(g), xs, zs);
-      if (!rot) continue;
-      const Eigen::Vector3d xc = xs.rowwise().mean(), zc = zs.rowwise().mean();
-      std::vector<Eigen::Vector3d> mapped(slots.size());
+      const auto rot = fit_rotation(xs, zs);
+      if (!rot) break;
+      const SegmentMap map{*rot, xs.rowwise().mean(), zs.rowwise().mean()};
+      bool moved = false;
       double squared = 0.0;
       for (std::size_t a = 0; a < slots.size(); ++a) {
-        mapped[a] = xc + scale * (rot->transpose() * (z[std::size_t(slots[a])] - zc));
-        squared += (mapped[a] - xs.col(Eigen::Index(a))).squaredNorm();
+        const Eigen::Vector3d mapped = map(z[std::size_t(slots[a])], scale);
+        const int t = nearest_offset.nearest(mapped);
+        moved = moved || t != target[a];
+        target[a] = t;
+        squared += (Q.row(t).transpose() - mapped).squaredNorm();
       }
-      // As above: a segment that does not fit rigidly says nothing about its markers.
-      if (std::sqrt(squared / double(slots.size())) > options_.fit_accept_frac * height_) continue;
+      rms = std::sqrt(squared / double(slots.size()));
+      if (!moved) break;
+    }
+    if (rms <= accept)
       for (std::size_t a = 0; a < slots.size(); ++a) {
-        sum[std::size_t(slots[a])] += mapped[a];
-        ++count[std::size_t(slots[a])];
+        cand[std::size_t(slots[a])] = target[a];
+        trunk_held[std::size_t(slots[a])] = 1;
+      }
+  }
+
+  // The articulated body: segment maps given the current candidates (segment_fit.hpp). G is
+  // fitted on the trunk's segments first, as the paper's limbs may be far off, and on all of
+  // them after; the scale is searched again every round (as better candidates sharpen it),
+  // always around step 1's estimate so that it cannot drift away round by round.
+  SegmentFitOptions fit_options;
+  fit_options.accept = accept;
+  fit_options.joint_weight = options_.joint_weight;
+  std::vector<std::optional<Eigen::Vector3d>> joint_points(n_seg);
+  for (std::size_t g = 0; g < n_seg; ++g) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::size_t found = 0;
+    for (int m : segments[g].joint)
+      if (slot_of_marker[std::size_t(m)] >= 0) {
+        sum += z[std::size_t(slot_of_marker[std::size_t(m)])];
+        ++found;
+      }
+    // All of them or none: the mean of a subset is somewhere else.
+    if (found > 0 && found == segments[g].joint.size()) joint_points[g] = sum / double(found);
+  }
+  const SegmentFitter fitter(Q, N_, nearest_offset, segments, members, z, seg_bone, joint_points,
+                             fit_options);
+  const std::vector<char> every(n_seg, 1);
+
+  std::vector<Eigen::Vector3d> y(n);
+  std::vector<int> fits(n, 0);                 // segments whose map placed the marker, last round
+  std::vector<double> worst_rms(n, INFINITY);  // the worst fit among the marker's segments
+  std::vector<double> hold(n, 0.0);            // the firmest hold among the marker's segments
+  int rounds = 0;
+  while (rounds < options_.max_fit_iterations) {
+    std::vector<Eigen::Vector3d> x(n);
+    for (std::size_t k = 0; k < n; ++k) x[k] = q(k);
+    const SegmentFitter::Fit fit = fitter.fit(x, result.scale, rounds == 0 ? in_trunk : every, true);
+    const auto& maps = fit.maps;
+    scale = fit.scale;
+    ++rounds;
+    // y_k: the template point of each marker, the mean over its segments' maps; a marker in
+    // none keeps its place.
+    std::vector<Eigen::Vector3d> sum(n, Eigen::Vector3d::Zero());
+    std::vector<int> count(n, 0);
+    std::fill(worst_rms.begin(), worst_rms.end(), 0.0);
+    std::fill(hold.begin(), hold.end(), 0.0);
+    for (std::size_t g = 0; g < n_seg; ++g) {
+      for (int k : members[g]) {
+        worst_rms[std::size_t(k)] = std::max(worst_rms[std::size_t(k)], fit.rms[g]);
+        hold[std::size_t(k)] = std::max(hold[std::size_t(k)], fit.hold[g]);
+      }
+      if (!maps[g]) continue;
+      for (int k : members[g]) {
+        sum[std::size_t(k)] += (*maps[g])(z[std::size_t(k)], scale);
+        ++count[std::size_t(k)];
       }
     }
     std::vector<detail::MapNode> nodes(n);
@@ -182,25 +177,24 @@ void Registrar::refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix
         detail::solve_map(Q, nodes, edges, sigma, delta, options_.kernel);
     const bool changed = map.candidate != cand;
     cand = map.candidate;
-    if (!changed) break;
+    if (!changed && rounds > 1) break;
   }
 
-  // Confidence: how far the chosen candidate is from its fitted point, beyond what is typical
-  // for this frame (the median over markers).
-  std::vector<double> residual(n);
-  for (std::size_t k = 0; k < n; ++k) residual[k] = (q(k) - y[k]).norm();
-  std::vector<double> sorted = residual;
-  std::sort(sorted.begin(), sorted.end());
-  const double typical = sorted[n / 2], tau = 0.006 * height_;
+  // Confidence, from what would make a placement wrong: a segment that fits the skin badly
+  // (rms), a marker that ends far from its segment's map (residual), or a segment that nothing
+  // holds firmly one way (hold: a waist ring that may slide up or down, with no joint and no
+  // trunk fit to hold it). Its scales were set on the demo's ground truth (README).
   for (std::size_t k = 0; k < n; ++k) {
     PlacedMarker& m = result.markers[k];
     m.vertex = candidates_[std::size_t(cand[k])];
     m.position = V_.row(m.vertex);
-    m.fit_residual = residual[k];
-    const double excess = std::max(0.0, residual[k] - typical) / tau;
-    // A marker no segment could fit rigidly rests on the paper's answer alone.
-    m.confidence = fits[k] ? std::exp(-0.5 * excess * excess) : 0.1;
+    m.fit_residual = (q(k) - y[k]).norm();
+    const double held = std::min(1.0, std::max(hold[k], trunk_held[k] ? 0.3 : 0.0) / 0.2);
+    const double r = worst_rms[k] / (0.003 * height_), e = m.fit_residual / (0.004 * height_);
+    // A marker no segment could fit rests on the paper's answer alone.
+    m.confidence = fits[k] ? held * std::exp(-0.5 * (r * r + e * e)) : 0.0;
   }
+  result.scale = scale;
   result.fit_iterations = rounds;
   result.fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (options_.progress)

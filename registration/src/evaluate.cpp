@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "pgm/error.hpp"
+#include "registration/registrar.hpp"
 
 namespace registration {
 
@@ -61,6 +63,30 @@ ErrorSummary summarise(const std::vector<MarkerError>& errors) {
   std::vector<double> e;
   for (const MarkerError& m : errors) e.push_back(m.error_mm);
   return summarise(e);
+}
+
+std::string describe_confidence(const std::vector<double>& confidence,
+                                const std::vector<double>& errors_mm) {
+  if (confidence.size() != errors_mm.size()) throw pgm::Error("describe_confidence: sizes differ");
+  if (confidence.empty()) return "";
+  std::vector<double> score;
+  std::vector<bool> bad;
+  std::size_t flagged = 0, flagged_bad = 0, trusted_bad = 0;
+  for (std::size_t i = 0; i < confidence.size(); ++i) {
+    score.push_back(1.0 - confidence[i]);
+    bad.push_back(errors_mm[i] > 30.0);
+    const bool trusted = confidence[i] >= kTrustedConfidence;
+    flagged += !trusted;
+    flagged_bad += !trusted && bad.back();
+    trusted_bad += trusted && bad.back();
+  }
+  std::ostringstream out;
+  out << "confidence of " << confidence.size()
+      << " placements: area under the ROC curve for error > 30 mm: " << roc_auc(score, bad)
+      << " (nan: none or all bad)\n"
+      << flagged << " flagged as not to be trusted (confidence < " << kTrustedConfidence << "), "
+      << flagged_bad << " of them over 30 mm; " << trusted_bad << " trusted ones over 30 mm\n";
+  return out.str();
 }
 
 }  // namespace registration

@@ -167,11 +167,19 @@ MarkerSet MarkerSet::from_json(const std::string& text, const std::string& sourc
         seg.markers.push_back(m);
       }
       if (seg.markers.size() < 2) fail(source, where + " needs at least two markers");
-      const std::string part = string_field(sj, "part", source, where);
-      if (!part.empty()) {
-        const auto it = part_index.find(part);
-        if (it == part_index.end()) fail(source, where + ": unknown part \"" + part + "\"");
-        seg.part = it->second;
+      seg.bone = string_field(sj, "bone", source, where);
+      const std::string parent = string_field(sj, "parent", source, where);
+      if (!parent.empty()) {
+        // Parents come first, so the listing order is an order in which to fit them.
+        for (std::size_t g = 0; g < set.segments_.size(); ++g)
+          if (set.segments_[g].name == parent) seg.parent = int(g);
+        if (seg.parent < 0)
+          fail(source, where + ": parent \"" + parent + "\" is not a segment listed before it");
+      }
+      if (sj.contains("joint")) {
+        if (seg.parent < 0) fail(source, where + ": a joint needs a parent");
+        for (const json& mj : array_field(sj, "joint", source, where))
+          seg.joint.push_back(marker_ref(mj, where + " joint"));
       }
       set.segments_.push_back(std::move(seg));
     }

@@ -33,6 +33,16 @@ double candidate_height(const Eigen::MatrixX3d& V, const std::vector<int>& candi
 
 }  // namespace
 
+const Eigen::Matrix3d& bone_rotation(const BoneRotations& bones, const std::string& bone,
+                                     const std::string& user) {
+  if (bone.empty()) throw pgm::Error("the marker set's " + user + " names no skeleton bone");
+  const auto it = bones.find(bone);
+  if (it == bones.end())
+    throw pgm::Error("the skeleton has no bone \"" + bone + "\" (for the marker set's " + user +
+                     ")");
+  return it->second;
+}
+
 Method method_from_string(const std::string& name) {
   if (name == "paper") return Method::Paper;
   if (name == "articulated") return Method::Articulated;
@@ -55,30 +65,20 @@ const PlacedMarker* Registration::find(const std::string& name) const {
   return nullptr;
 }
 
-std::vector<Eigen::Matrix3d> part_rotations(const MarkerSet& set, const Skeleton& skeleton,
-                                            const Pose& pose) {
-  std::vector<Eigen::Matrix3d> out;
-  for (const BodyPartDef& part : set.parts()) {
-    if (part.bone.empty())
-      throw pgm::Error("marker set " + set.name() + ": part " + part.name +
-                       " names no skeleton bone");
-    const int b = skeleton.find(part.bone);
-    if (b < 0)
-      throw pgm::Error("skeleton " + skeleton.name + " has no bone \"" + part.bone +
-                       "\" (for part " + part.name + ")");
-    out.push_back(pose.rotation.at(std::size_t(b)));
-  }
+BoneRotations bone_rotations(const Skeleton& skeleton, const Pose& pose) {
+  BoneRotations out;
+  for (std::size_t b = 0; b < skeleton.bones.size(); ++b)
+    out.emplace(skeleton.bones[b].name, pose.rotation.at(b));
   return out;
 }
 
-// What one frame's registration knows about each marker-set marker so far.
 struct Registrar::FrameState {
   std::vector<char> present;
-  std::vector<Eigen::Vector3d> z;  // marker positions (frame, metres)
-  std::vector<int> vertex;         // found vertex, or -1
-  std::vector<int> prior;          // O_k vertex, or -1
-  std::vector<int> positioned;     // markers in the order they got a prior or a vertex
-  const std::vector<Eigen::Matrix3d>* rotations = nullptr;
+  std::vector<Eigen::Vector3d> z;          // marker positions (frame, metres)
+  std::vector<int> vertex;                 // found vertex, or -1
+  std::vector<int> prior;                  // O_k vertex, or -1
+  std::vector<int> positioned;             // markers in the order they got a prior or a vertex
+  std::vector<Eigen::Matrix3d> part_bone;  // with a skeleton: each part's bone rotation
   std::optional<Eigen::Matrix3d> skeleton_to_frame;  // G: skeleton axes -> frame axes
   double scale = 1.0;
 
@@ -133,11 +133,11 @@ Registrar::Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet
 
 Eigen::Matrix3d Registrar::part_rotation(FrameState& st, int part) const {
   // With a skeleton: M_p = G Q_p, G fitted once on the root part (where Q is the root's).
-  if (st.rotations && part != set_.root_part()) {
+  if (!st.part_bone.empty() && part != set_.root_part()) {
     if (!st.skeleton_to_frame)
       st.skeleton_to_frame = part_rotation(st, set_.root_part()) *
-                             (*st.rotations)[std::size_t(set_.root_part())].transpose();
-    return *st.skeleton_to_frame * (*st.rotations)[std::size_t(part)];
+                             st.part_bone[std::size_t(set_.root_part())].transpose();
+    return *st.skeleton_to_frame * st.part_bone[std::size_t(part)];
   }
   // Without one: fit the placed markers of the part and its connecting marker, widening to the
   // parent part, then to every placed marker, until the rotation is determined.
@@ -206,24 +206,22 @@ Eigen::Vector3d Registrar::estimate_prior(FrameState& st, int n) const {
   throw pgm::Error("no positioned marker to place " + set_.marker(n) + " from");
 }
 
-Registration Registrar::run(const MarkerFrame& frame,
-                            const std::vector<Eigen::Matrix3d>* rotations) const {
+Registration Registrar::run(const MarkerFrame& frame, const BoneRotations* bones) const {
   const auto t_start = Clock::now();
-  Registration r = run_paper(frame, rotations);
-  if (options_.method == Method::Articulated) refine(frame, rotations, r);
+  Registration r = run_paper(frame, bones);
+  if (options_.method == Method::Articulated) refine(frame, bones, r);
   r.method = options_.method;
   r.seconds = seconds_since(t_start);
   return r;
 }
 
-Registration Registrar::run_paper(const MarkerFrame& frame,
-                                  const std::vector<Eigen::Matrix3d>* rotations) const {
+Registration Registrar::run_paper(const MarkerFrame& frame, const BoneRotations* bones) const {
   const auto t_start = Clock::now();
   const std::size_t nm = set_.size();
-  if (rotations && rotations->size() != set_.parts().size())
-    throw pgm::Error("part rotations: expected one per part of the marker set");
   FrameState st;
-  st.rotations = rotations;
+  if (bones)
+    for (const BodyPartDef& part : set_.parts())
+      st.part_bone.push_back(bone_rotation(*bones, part.bone, "part " + part.name));
   st.present.assign(nm, 0);
   st.z.assign(nm, Eigen::Vector3d::Zero());
   st.vertex.assign(nm, -1);

@@ -41,6 +41,13 @@ MarkerFrame exact_frame(const synth::SyntheticBody& b, const std::string& pose =
   return synth::make_frame(b, synth::named_pose(b, pose), fo);
 }
 
+// The paper's method as part 1 describes it (the default is the articulated method).
+RegistrationOptions paper() {
+  RegistrationOptions o;
+  o.method = Method::Paper;
+  return o;
+}
+
 }  // namespace
 
 TEST(Registrar, ExactDataGivesTheTrueVertices) {
@@ -48,7 +55,7 @@ TEST(Registrar, ExactDataGivesTheTrueVertices) {
   // pairwise term is maximal at the truth, and the rotation rule carries the priors over exactly,
   // so every marker must land on its true vertex and the scale must be 1.
   const auto& b = body();
-  const Registrar reg(b.mesh, all_vertices(b.mesh), MarkerSet::cmu41(), true_priors(b));
+  const Registrar reg(b.mesh, all_vertices(b.mesh), MarkerSet::cmu41(), true_priors(b), paper());
   const Registration r = reg.run(exact_frame(b));
   EXPECT_NEAR(r.scale, 1.0, 1e-12);
   ASSERT_EQ(r.markers.size(), 41u);
@@ -65,7 +72,7 @@ TEST(Registrar, ScaleIsTheBodyRatio) {
   // A 1.90 m subject on the 1.75 m template: the same body scaled, so s = 1.75 / 1.90 and the
   // answer is still exact.
   const Registrar reg(body().mesh, all_vertices(body().mesh), MarkerSet::cmu41(),
-                      true_priors(body()));
+                      true_priors(body()), paper());
   const Registration r = reg.run(exact_frame(body(1.90)));
   EXPECT_NEAR(r.scale, 1.75 / 1.90, 1e-9);
   for (const PlacedMarker& m : r.markers) EXPECT_EQ(m.vertex, body().marker_vertex.at(m.name));
@@ -74,9 +81,8 @@ TEST(Registrar, ScaleIsTheBodyRatio) {
 TEST(Registrar, SkeletonRotationsAtRestGiveTheSameAnswer) {
   const auto& b = body();
   const MarkerSet& set = MarkerSet::cmu41();
-  const Registrar reg(b.mesh, all_vertices(b.mesh), set, true_priors(b));
-  const auto rotations = part_rotations(set, b.skeleton, forward_kinematics(b.skeleton, b.rest));
-  ASSERT_EQ(rotations.size(), set.parts().size());
+  const Registrar reg(b.mesh, all_vertices(b.mesh), set, true_priors(b), paper());
+  const auto rotations = bone_rotations(b.skeleton, forward_kinematics(b.skeleton, b.rest));
   const Registration r = reg.run(exact_frame(b), &rotations);
   for (const PlacedMarker& m : r.markers) EXPECT_EQ(m.vertex, b.marker_vertex.at(m.name));
 }
@@ -86,9 +92,9 @@ TEST(Registrar, SkeletonRotationsFollowBentLimbs) {
   // the pose; without it the arm markers' priors are rotated by their neighbours' fit only.
   const auto& b = body();
   const MarkerSet& set = MarkerSet::cmu41();
-  const Registrar reg(b.mesh, all_vertices(b.mesh), set, synth::rough_priors(b));
+  const Registrar reg(b.mesh, all_vertices(b.mesh), set, synth::rough_priors(b), paper());
   const MotionFrame pose = synth::named_pose(b, "walk");
-  const auto rotations = part_rotations(set, b.skeleton, forward_kinematics(b.skeleton, pose));
+  const auto rotations = bone_rotations(b.skeleton, forward_kinematics(b.skeleton, pose));
   const MarkerFrame frame = synth::make_frame(b, pose);
   const auto errors = [&](const Registration& r) {
     std::map<std::string, int> found;
@@ -107,7 +113,8 @@ TEST(Registrar, StepsFollowTheMarkerSet) {
   const auto& b = body();
   const MarkerSet& set = MarkerSet::cmu41();
   const auto priors = true_priors(b);
-  const Registration r = Registrar(b.mesh, all_vertices(b.mesh), set, priors).run(exact_frame(b));
+  const Registration r =
+      Registrar(b.mesh, all_vertices(b.mesh), set, priors, paper()).run(exact_frame(b));
   // Step 1: the prior markers, in the marker set's order; then each set step less the priors
   // (a step left empty is dropped).
   std::vector<std::vector<std::string>> expected(1);
@@ -154,7 +161,7 @@ TEST(Registrar, RestPoseWithRoughPriorsIsSane) {
   // The only bar for the paper's method: the rest pose within 30 mm median.
   const auto& b = body();
   const Registration r =
-      Registrar(b.mesh, all_vertices(b.mesh), MarkerSet::cmu41(), synth::rough_priors(b))
+      Registrar(b.mesh, all_vertices(b.mesh), MarkerSet::cmu41(), synth::rough_priors(b), paper())
           .run(synth::make_frame(b, synth::named_pose(b, "rest")));
   std::map<std::string, int> found;
   for (const auto& m : r.markers) found[m.name] = m.vertex;
@@ -236,7 +243,7 @@ TEST(Registrar, EachStepIsTheBruteForceMapOfEquations1And2) {
   }
   frame.valid.assign(6, 1);
   const std::map<std::string, int> priors{{"A1", 0}, {"A2", 1}, {"A3", 2}, {"B1", 3}};
-  RegistrationOptions opt;
+  RegistrationOptions opt = paper();
   opt.sigma_frac = 0.3;  // wide, so the pairwise terms matter
   opt.delta_frac = 0.1;
   std::vector<int> cand(nv);

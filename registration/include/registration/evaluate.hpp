@@ -36,4 +36,10 @@ ErrorSummary summarise(const std::vector<double>& errors_mm);
 double roc_auc(const std::vector<double>& score, const std::vector<bool>& bad);
 ErrorSummary summarise(const std::vector<MarkerError>& errors);
 
+// How well confidences (0-1) tell good placements from bad ones (error over 30 mm): the ROC area,
+// and how many placements fall under kTrustedConfidence (registrar.hpp) and how many bad ones
+// do not. Two lines of text for a report; "" when `confidence` is empty.
+std::string describe_confidence(const std::vector<double>& confidence,
+                                const std::vector<double>& errors_mm);
+
 }  // namespace registration

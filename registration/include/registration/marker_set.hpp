@@ -12,14 +12,17 @@
 //    "steps": [["CLAV", ...], ...],
 //    "limbs": [["LSHO", "LELB", "LWRA"], ...],
 //    "trunk": ["pelvis", "torso", "back", "head"],
-//    "segments": [{"name": "left_forearm", "part": "left_forearm",
+//    "segments": [{"name": "left_forearm", "bone": "lradius", "parent": "left_upper_arm",
 //                  "markers": ["LELB", "LFRM", "LWRA", "LWRB"]}, ...]}
 //
 // "bone" (optional) names the skeleton bone whose rotation moves the part; "limbs" (optional) are
 // (proximal, joint, distal) marker triples whose bend measures limb flexion (--frame auto);
-// "segments" (optional) are near-rigid groups of markers, which may share joint markers, each
-// optionally moved by a part's bone, and "trunk" (optional; default: the root part) the parts
-// that move together in every pose: both for the articulated method (registrar.hpp).
+// "segments" (optional) are near-rigid groups of markers, a tree of their own listed parents
+// first: each optionally moved by a skeleton bone, joined to its parent at the markers they
+// share (the joint: LELB between upper arm and forearm) or else at the mean of its "joint"
+// markers (optional). "trunk" (optional; default: the root
+// part) are the parts that move together in every pose. Both are for the articulated method
+// (registrar.hpp); the parts tree is the paper's.
 
 #include <array>
 #include <filesystem>
@@ -31,7 +34,11 @@ namespace registration {
 struct SegmentDef {
   std::string name;
   std::vector<int> markers;  // at least two
-  int part = -1;             // the part whose skeleton bone moves it, or -1
+  std::string bone;          // the skeleton bone that moves it, or empty
+  int parent = -1;           // index into MarkerSet::segments (listed earlier), or -1
+  // Markers whose mean is where it joins its parent when the two share none (the head's neck:
+  // C7 and CLAV), or empty.
+  std::vector<int> joint;
 };
 
 struct BodyPartDef {

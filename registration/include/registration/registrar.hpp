@@ -27,23 +27,26 @@ namespace registration {
 
 enum class Method {
   Paper,        // section 3 exactly as the seed paper describes it
-  Articulated,  // experimental: the paper's answer refined by a fit of rigid segments (below)
+  Articulated,  // the default: the paper's answer refined by an articulated fit (below)
 };
 // "paper", "articulated"; throws pgm::Error otherwise.
 Method method_from_string(const std::string& name);
 const char* to_string(Method method);
 
-// The articulated method starts from the paper's answer and alternates, until no marker moves:
-//  1. fit each segment of the marker set (near-rigid groups such as the forearm) by a rotation
-//     and translation, with the global scale s, to its markers' current vertices (Kabsch);
-//  2. map every marker back onto the template through its segments' fits: y_k, a point a marker
-//     offset off the surface, whose nearest vertex is the landmark;
+// The articulated method starts from the paper's answer. The trunk is fitted first as one rigid
+// body (ICP onto the skin moved out by the marker offset), then it alternates, until no marker
+// moves:
+//  1. fit the marker set's segments (near-rigid groups such as the forearm, a tree joined at
+//     shared markers) as an articulated body: each a rotation (its skeleton bone's when given,
+//     else Kabsch) and a translation, all translations by one ICP with the joints held together,
+//     the scale searched every round (segment_fit.hpp);
+//  2. map every marker back onto the template through its segments' fits: y_k;
 //  3. solve the MRF of eq. 1 around y_k (sigma = fit_sigma_frac) and eq. 2 with Euclidean
 //     distances between markers that share a segment (delta = fit_delta_frac), on their minimum
 //     spanning tree, by exact max-product.
-// Its confidence per marker compares the final vertex with y_k.
+// Its confidence per marker comes from how well its segments fit and how firmly they are held.
 struct RegistrationOptions {
-  Method method = Method::Paper;
+  Method method = Method::Articulated;
   double delta_frac = 0.02;       // delta of eq. 2 as a fraction of the mesh height (paper: ~0.02)
   double sigma_frac = 0.02;       // sigma of eq. 1 as a fraction of the mesh height
   double fit_sigma_frac = 0.008;  // articulated: eq. 1 around the fitted points
@@ -55,9 +58,15 @@ struct RegistrationOptions {
   // Articulated: how far markers sit off the skin along the normal (marker radius plus skin and
   // cloth), metres of the subject.
   double marker_offset = 0.012;
+  // Articulated: how strongly a joint marker's two segment maps are pulled to one template point,
+  // against one marker's surface fit (1).
+  double joint_weight = 1.0;
   pgm::MessageKernel kernel = pgm::MessageKernel::Auto;
   std::function<void(const std::string&)> progress;  // one line per step, when set
 };
+
+// Placements whose confidence is below this should not be trusted (RESULT.json "trusted").
+inline constexpr double kTrustedConfidence = 0.5;
 
 struct PlacedMarker {
   std::string name;
@@ -96,11 +105,14 @@ struct Registration {
   const PlacedMarker* find(const std::string& name) const;  // or nullptr
 };
 
-// The rotation (rest -> frame) of each marker-set part's bone, in the skeleton's frame, as the
-// rotation rule's M_p. Assumes the skeleton's rest pose and the mesh share their axes. Throws
-// pgm::Error naming a part without a bone or whose bone the skeleton lacks.
-std::vector<Eigen::Matrix3d> part_rotations(const MarkerSet& set, const Skeleton& skeleton,
-                                            const Pose& pose);
+// The rotation (rest -> frame) of every bone of a posed skeleton, by bone name, in the
+// skeleton's frame: the rotation rule's M_p for a part, and a segment's turn in the articulated
+// method. Assumes the skeleton's rest pose and the mesh share their axes.
+using BoneRotations = std::map<std::string, Eigen::Matrix3d>;
+BoneRotations bone_rotations(const Skeleton& skeleton, const Pose& pose);
+// bones[bone]; throws pgm::Error naming `user` (e.g. "part pelvis") when `bone` is empty or absent.
+const Eigen::Matrix3d& bone_rotation(const BoneRotations& bones, const std::string& bone,
+                                     const std::string& user);
 
 class Registrar {
  public:
@@ -110,10 +122,10 @@ class Registrar {
   Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet set,
             std::map<std::string, int> priors, RegistrationOptions options = {});
 
-  // Registers one frame. `rotations` (optional): part_rotations for this frame. Throws pgm::Error
-  // when fewer than three prior markers are present in the frame.
-  Registration run(const MarkerFrame& frame,
-                   const std::vector<Eigen::Matrix3d>* rotations = nullptr) const;
+  // Registers one frame. `bones` (optional): bone_rotations for this frame. Throws pgm::Error
+  // when fewer than three prior markers are present in the frame, or when `bones` lacks the bone
+  // of a part or a segment.
+  Registration run(const MarkerFrame& frame, const BoneRotations* bones = nullptr) const;
 
   const MarkerSet& marker_set() const { return set_; }
   const RegistrationOptions& options() const { return options_; }
@@ -121,9 +133,8 @@ class Registrar {
 
  private:
   struct FrameState;
-  Registration run_paper(const MarkerFrame& frame,
-                         const std::vector<Eigen::Matrix3d>* rotations) const;
-  void refine(const MarkerFrame& frame, const std::vector<Eigen::Matrix3d>* rotations,
+  Registration run_paper(const MarkerFrame& frame, const BoneRotations* bones) const;
+  void refine(const MarkerFrame& frame, const BoneRotations* bones,
               Registration& result) const;  // articulated_fit.cpp
   Eigen::Vector3d estimate_prior(FrameState& st, int marker) const;
   Eigen::Matrix3d part_rotation(FrameState& st, int part) const;

@@ -61,7 +61,10 @@ void write_result(const std::filesystem::path& path, const Registration& r, cons
                {"position", {m.position.x() * k, m.position.y() * k, m.position.z() * k}},
                {"step", m.step},
                {"prior_vertex", m.prior_vertex}};
-    if (m.confidence >= 0.0) jm["confidence"] = m.confidence;
+    if (m.confidence >= 0.0) {
+      jm["confidence"] = m.confidence;
+      jm["trusted"] = m.confidence >= kTrustedConfidence;
+    }
     if (m.spread >= 0.0) {
       jm["spread_mm"] = m.spread * 1000.0;
       jm["frames"] = m.frames;

@@ -1,0 +1,327 @@
+#include "segment_fit.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "registration/prior.hpp"
+
+namespace registration::detail {
+namespace {
+
+Eigen::Vector3d mean_of(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& p : points) sum += p;
+  return sum / double(points.size());
+}
+
+Eigen::Matrix3Xd columns(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Matrix3Xd out(3, Eigen::Index(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) out.col(Eigen::Index(i)) = points[i];
+  return out;
+}
+
+}  // namespace
+
+// The segments being fitted, their maps and the joints between them.
+struct SegmentFitter::Active {
+  std::vector<int> seg;          // segment indices
+  std::vector<SegmentMap> maps;  // per entry of seg
+  struct Joint {
+    std::size_t child, parent;  // entries of seg
+    Eigen::Vector3d point;      // in the frame: a shared marker, or the segment's joint point
+  };
+  std::vector<Joint> joints;
+  std::optional<Eigen::Matrix3d> G;  // skeleton -> frame axes, when bones are given
+};
+
+SegmentFitter::SegmentFitter(const Eigen::MatrixX3d& surface, const Eigen::MatrixX3d& normals,
+                             const VertexIndex& nearest, const std::vector<SegmentDef>& segments,
+                             const std::vector<std::vector<int>>& members,
+                             const std::vector<Eigen::Vector3d>& z,
+                             const std::vector<const Eigen::Matrix3d*>& bones,
+                             const std::vector<std::optional<Eigen::Vector3d>>& joint_points,
+                             SegmentFitOptions options)
+    : surface_(surface),
+      normals_(normals),
+      nearest_(nearest),
+      segments_(segments),
+      members_(members),
+      z_(z),
+      bones_(bones),
+      joint_points_(joint_points),
+      options_(options) {
+  for (const auto* b : bones_) have_bones_ = have_bones_ || b;
+}
+
+double SegmentFitter::rms(const SegmentMap& map, const std::vector<int>& slots,
+                          double scale) const {
+  double squared = 0.0;
+  for (int k : slots) {
+    const Eigen::Vector3d p = map(z_[std::size_t(k)], scale);
+    squared += (surface_.row(nearest_.nearest(p)).transpose() - p).squaredNorm();
+  }
+  return std::sqrt(squared / double(slots.size()));
+}
+
+SegmentMap SegmentFitter::local_fit(SegmentMap map, const std::vector<int>& slots,
+                                    double scale) const {
+  for (int it = 0; it < 20; ++it) {
+    Eigen::Vector3d step = Eigen::Vector3d::Zero();
+    for (int k : slots) {
+      const Eigen::Vector3d p = map(z_[std::size_t(k)], scale);
+      step += surface_.row(nearest_.nearest(p)).transpose() - p;
+    }
+    step /= double(slots.size());
+    map.template_centre += step;
+    if (step.squaredNorm() < 1e-12 * map.template_centre.squaredNorm() + 1e-18) break;
+  }
+  return map;
+}
+
+// Every surface point tried as the first marker's place, the others scored by their squared
+// distance to the surface, plus a small pull towards where the segment is now, so that of the
+// places along a limb that fit alike the nearest wins.
+Eigen::Vector3d SegmentFitter::best_placement(const SegmentMap& map, const std::vector<int>& slots,
+                                              double scale) const {
+  const Eigen::Vector3d first = map(z_[std::size_t(slots[0])], scale);
+  std::vector<Eigen::Vector3d> rel;
+  for (std::size_t a = 1; a < slots.size(); ++a)
+    rel.push_back(map(z_[std::size_t(slots[a])], scale) - first);
+  constexpr double pull = 0.05;
+  double best = INFINITY;
+  Eigen::Vector3d best_shift = Eigen::Vector3d::Zero();
+  for (Eigen::Index v = 0; v < surface_.rows(); ++v) {
+    const Eigen::Vector3d p = surface_.row(v).transpose();
+    double score = std::pow(pull * (p - first).norm(), 2);
+    for (std::size_t a = 0; a < rel.size() && score < best; ++a)
+      score +=
+          (surface_.row(nearest_.nearest(p + rel[a])).transpose() - (p + rel[a])).squaredNorm();
+    if (score < best) {
+      best = score;
+      best_shift = p - first;
+    }
+  }
+  return map.template_centre + best_shift;
+}
+
+// Each segment's template points, centred and turned by its bone, against its frame points,
+// centred, in one Kabsch fit: G R_b (x - mean x) ~ (z - mean z).
+std::optional<Eigen::Matrix3d> SegmentFitter::fit_g(
+    const std::vector<int>& segs, const std::vector<std::vector<Eigen::Vector3d>>& x) const {
+  std::vector<Eigen::Vector3d> a, b;
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const auto g = std::size_t(segs[i]);
+    if (!bones_[g] || x[i].size() < 2) continue;
+    std::vector<Eigen::Vector3d> zs;
+    for (int k : members_[g]) zs.push_back(z_[std::size_t(k)]);
+    const Eigen::Vector3d xc = mean_of(x[i]), zc = mean_of(zs);
+    for (std::size_t j = 0; j < zs.size(); ++j) {
+      a.push_back(*bones_[g] * (x[i][j] - xc));
+      b.push_back(zs[j] - zc);
+    }
+  }
+  return fit_rotation(columns(a), columns(b));
+}
+
+// Where the parent's map puts the joint, less where the child's does.
+Eigen::Vector3d SegmentFitter::gap(const Active& act, std::size_t joint, double scale) {
+  const auto& j = act.joints[joint];
+  return act.maps[j.parent](j.point, scale) - act.maps[j.child](j.point, scale);
+}
+
+// ICP of the translations (and G) of all active segments together; returns the misfit: squared
+// distances to the tangent planes, each capped, plus the joints' weighted squared gaps.
+double SegmentFitter::joint_icp(Active& act, double scale) const {
+  const std::size_t na = act.seg.size();
+  std::vector<std::vector<Eigen::Vector3d>> mapped(na);
+  std::vector<std::vector<int>> target(na);
+  for (std::size_t i = 0; i < na; ++i)
+    target[i].assign(members_[std::size_t(act.seg[i])].size(), -1);
+  const auto map_markers = [&] {
+    for (std::size_t i = 0; i < na; ++i) {
+      mapped[i].clear();
+      for (int k : members_[std::size_t(act.seg[i])])
+        mapped[i].push_back(act.maps[i](z_[std::size_t(k)], scale));
+    }
+  };
+  const double w = options_.joint_weight;
+  // Small stabilisers: a share of the point-to-point distance keeps a flat patch from drifting,
+  // and lambda |shift|^2 keeps in place what nothing else pins.
+  constexpr double point_share = 0.05, lambda = 0.01;
+  map_markers();
+  for (int it = 0; it < 30; ++it) {
+    bool moved = false;
+    for (std::size_t i = 0; i < na; ++i)
+      for (std::size_t a = 0; a < mapped[i].size(); ++a) {
+        const int t = nearest_.nearest(mapped[i][a]);
+        moved = moved || t != target[i][a];
+        target[i][a] = t;
+      }
+    if (!moved) break;
+    // With a skeleton, G again from the targets: markers over the whole body pin it far better
+    // than the trunk's first answer. Each map keeps its frame centre's template point.
+    if (act.G) {
+      std::vector<std::vector<Eigen::Vector3d>> x(na);
+      for (std::size_t i = 0; i < na; ++i)
+        for (int t : target[i]) x[i].push_back(surface_.row(t).transpose());
+      if (const auto G = fit_g(act.seg, x)) {
+        act.G = G;
+        for (std::size_t i = 0; i < na; ++i)
+          if (bones_[std::size_t(act.seg[i])])
+            act.maps[i].rotation = *G * *bones_[std::size_t(act.seg[i])];
+        map_markers();
+      }
+    }
+    // Least squares in the shifts, 3 per segment.
+    const auto dim = Eigen::Index(3 * na);
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(dim, dim);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(dim);
+    for (std::size_t i = 0; i < na; ++i) {
+      const auto o = Eigen::Index(3 * i);
+      A.block<3, 3>(o, o) += lambda * Eigen::Matrix3d::Identity();
+      for (std::size_t a = 0; a < mapped[i].size(); ++a) {
+        const Eigen::Vector3d n = normals_.row(target[i][a]).transpose();
+        const Eigen::Matrix3d H = n * n.transpose() + point_share * Eigen::Matrix3d::Identity();
+        A.block<3, 3>(o, o) += H;
+        rhs.segment<3>(o) += H * (surface_.row(target[i][a]).transpose() - mapped[i][a]);
+      }
+    }
+    for (const auto& j : act.joints) {
+      const auto c = Eigen::Index(3 * j.child), p = Eigen::Index(3 * j.parent);
+      const Eigen::Matrix3d W = w * Eigen::Matrix3d::Identity();
+      A.block<3, 3>(c, c) += W;
+      A.block<3, 3>(p, p) += W;
+      A.block<3, 3>(c, p) -= W;
+      A.block<3, 3>(p, c) -= W;
+      const Eigen::Vector3d d = gap(act, std::size_t(&j - act.joints.data()), scale);
+      rhs.segment<3>(c) += w * d;
+      rhs.segment<3>(p) -= w * d;
+    }
+    const Eigen::VectorXd shift = A.ldlt().solve(rhs);
+    for (std::size_t i = 0; i < na; ++i)
+      act.maps[i].template_centre += shift.segment<3>(Eigen::Index(3 * i));
+    map_markers();
+  }
+  const double cap = 4.0 * options_.accept * options_.accept;
+  double misfit = 0.0;
+  for (std::size_t i = 0; i < na; ++i)
+    for (const Eigen::Vector3d& p : mapped[i]) {
+      const int t = nearest_.nearest(p);
+      const double d = normals_.row(t).dot(p - surface_.row(t).transpose());
+      misfit += std::min(d * d, cap);
+    }
+  for (std::size_t j = 0; j < act.joints.size(); ++j)
+    misfit += w * gap(act, j, scale).squaredNorm();
+  return misfit;
+}
+
+SegmentFitter::Fit SegmentFitter::fit(const std::vector<Eigen::Vector3d>& x, double scale,
+                                      const std::vector<char>& use_for_rotation,
+                                      bool search_scale) const {
+  const std::size_t n_seg = segments_.size();
+  Active act;
+  if (have_bones_) {
+    std::vector<int> segs;
+    std::vector<std::vector<Eigen::Vector3d>> xs;
+    for (std::size_t g = 0; g < n_seg; ++g) {
+      if (!use_for_rotation[g]) continue;
+      segs.push_back(int(g));
+      xs.emplace_back();
+      for (int k : members_[g]) xs.back().push_back(x[std::size_t(k)]);
+    }
+    act.G = fit_g(segs, xs);
+  }
+  std::vector<int> entry_of(n_seg, -1);
+  for (std::size_t g = 0; g < n_seg; ++g) {
+    const auto& slots = members_[g];
+    if (slots.size() < 2) continue;
+    std::vector<Eigen::Vector3d> xs, zs;
+    for (int k : slots) {
+      xs.push_back(x[std::size_t(k)]);
+      zs.push_back(z_[std::size_t(k)]);
+    }
+    std::optional<Eigen::Matrix3d> rot;
+    if (bones_[g]) {
+      if (act.G) rot = *act.G * *bones_[g];
+    } else if (!have_bones_) {
+      rot = fit_rotation(columns(xs), columns(zs));
+    }
+    if (!rot) continue;
+    SegmentMap map{*rot, mean_of(xs), mean_of(zs)};
+    // Where to start: a child turns about the joint markers it shares with its parent. With
+    // none, and the rotation known, a local fit from where the segment is now, or, when that
+    // does not fit (the paper's answer put it far off), the best place anywhere.
+    const int parent = segments_[g].parent;
+    const int pe = parent >= 0 ? entry_of[std::size_t(parent)] : -1;
+    std::vector<Eigen::Vector3d> at_frame;  // the joints with the parent, in the frame
+    if (pe >= 0) {
+      const auto& pm = members_[std::size_t(parent)];
+      for (int k : slots)
+        if (std::find(pm.begin(), pm.end(), k) != pm.end()) at_frame.push_back(z_[std::size_t(k)]);
+      if (at_frame.empty() && joint_points_[g]) at_frame.push_back(*joint_points_[g]);
+      for (const auto& p : at_frame) act.joints.push_back({act.seg.size(), std::size_t(pe), p});
+    }
+    if (!at_frame.empty()) {
+      map.frame_centre = mean_of(at_frame);
+      map.template_centre = act.maps[std::size_t(pe)](map.frame_centre, scale);
+    } else if (bones_[g]) {
+      map = local_fit(map, slots, scale);
+      if (rms(map, slots, scale) > options_.accept)
+        map.template_centre = best_placement(map, slots, scale);
+    }
+    entry_of[g] = int(act.seg.size());
+    act.seg.push_back(int(g));
+    act.maps.push_back(map);
+  }
+
+  Fit out;
+  out.maps.resize(n_seg);
+  out.rms.assign(n_seg, INFINITY);
+  out.hold.assign(n_seg, 0.0);
+  out.scale = scale;
+  if (act.seg.empty()) return out;
+  if (search_scale) {
+    // Coarse steps of 1% over the range, then quarter steps around the best.
+    double best_misfit = INFINITY, best_scale = scale;
+    Active best = act;
+    const auto try_scale = [&](double s) {
+      Active trial = act;
+      const double misfit = joint_icp(trial, s);
+      if (misfit < best_misfit) {
+        best_misfit = misfit;
+        best_scale = s;
+        best = std::move(trial);
+      }
+    };
+    const int steps = int(std::round(options_.scale_range / 0.01));
+    for (int i = -steps; i <= steps; ++i) try_scale(scale * (1.0 + 0.01 * i));
+    const double centre = best_scale;
+    for (int i = -3; i <= 3; ++i)
+      if (i != 0) try_scale(centre * (1.0 + 0.0025 * i));
+    act = std::move(best);
+    out.scale = best_scale;
+  } else {
+    joint_icp(act, scale);
+  }
+  std::vector<Eigen::Matrix3d> held(act.seg.size(), Eigen::Matrix3d::Zero());
+  for (const auto& j : act.joints)
+    for (std::size_t e : {j.child, j.parent})
+      held[e] += options_.joint_weight * Eigen::Matrix3d::Identity();
+  for (std::size_t i = 0; i < act.seg.size(); ++i) {
+    const auto g = std::size_t(act.seg[i]);
+    for (int k : members_[g]) {
+      const Eigen::Vector3d p = act.maps[i](z_[std::size_t(k)], out.scale);
+      const Eigen::Vector3d nv = normals_.row(nearest_.nearest(p)).transpose();
+      held[i] += nv * nv.transpose();
+    }
+    out.hold[g] = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(held[i]).eigenvalues()(0) /
+                  double(members_[g].size());
+    out.rms[g] = rms(act.maps[i], members_[g], out.scale);
+    if (out.rms[g] <= options_.accept) out.maps[g] = act.maps[i];
+  }
+  return out;
+}
+
+}  // namespace registration::detail

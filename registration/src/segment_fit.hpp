@@ -1,0 +1,97 @@
+#pragma once
+// The body model of the articulated method (registrar.hpp): each segment of the marker set (a
+// near-rigid group such as the forearm) as a rigid map from the frame onto the template, fitted
+// to the skin. Markers sit off the skin along the normal, so the surface fitted to is the
+// candidates moved out by the marker offset.
+//
+// A segment's rotation is its skeleton bone's, turned into the frame by G (skeleton -> frame
+// axes, fitted on all segments at once), or else Kabsch on its markers' current candidates. Its
+// translation comes from ICP of all segments together: point to plane, so that a marker may slide
+// along the skin, with each joint marker (one a segment shares with its parent) pulled to one
+// template point by both maps, so that a forearm cannot slide along its axis on its own (a
+// segment that shares no marker with its parent may name markers whose mean is the joint: the
+// neck's C7 and CLAV for the head). The
+// scale (template length per frame length) is searched for the least misfit, as step 1's
+// estimate from rough priors is a few per cent off and a limb 0.8 m from the pelvis then lands
+// 20-40 mm wrong.
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "registration/marker_set.hpp"
+#include "registration/mesh.hpp"
+
+namespace registration::detail {
+
+// z goes to template_centre + s R^T (z - frame_centre): R the rotation (template -> frame axes),
+// s the scale.
+struct SegmentMap {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d template_centre = Eigen::Vector3d::Zero(), frame_centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d operator()(const Eigen::Vector3d& z, double scale) const {
+    return template_centre + scale * (rotation.transpose() * (z - frame_centre));
+  }
+};
+
+struct SegmentFitOptions {
+  double accept = 0.0;        // a segment fits when its markers' RMS distance to the surface is
+                              // at most this (template units); otherwise it has no map
+  double joint_weight = 1.0;  // a joint marker's pull, against one marker's surface fit (1)
+  double scale_range = 0.08;  // the scale is searched within this fraction of the start
+};
+
+class SegmentFitter {
+ public:
+  // `surface`: the offset candidates (one row each) with their unit normals, and `nearest` an
+  // index over exactly those rows (the mesh numbering of the index is the row). `members`: each
+  // segment's markers as slots into `z`, the frame's positions. `bones`: per segment its bone's
+  // rotation (rest -> frame, skeleton axes), or nullptr. `joint_points`: per segment the frame
+  // point where it joins its parent when they share no marker (SegmentDef::joint), or nullopt.
+  // The references must outlive the fitter.
+  SegmentFitter(const Eigen::MatrixX3d& surface, const Eigen::MatrixX3d& normals,
+                const VertexIndex& nearest, const std::vector<SegmentDef>& segments,
+                const std::vector<std::vector<int>>& members, const std::vector<Eigen::Vector3d>& z,
+                const std::vector<const Eigen::Matrix3d*>& bones,
+                const std::vector<std::optional<Eigen::Vector3d>>& joint_points,
+                SegmentFitOptions options);
+
+  struct Fit {
+    std::vector<std::optional<SegmentMap>> maps;  // per segment; nullopt when it does not fit
+    std::vector<double> rms;  // per segment: its markers' RMS distance to the surface, or inf
+    // per segment: how firmly the skin and the joints hold its translation, the smallest
+    // eigenvalue of sum n n^T over its markers' normals plus joint_weight per joint, per marker
+    // (0: it may slide freely one way, as a waist ring up and down)
+    std::vector<double> hold;
+    double scale = 1.0;
+  };
+  // The maps given each slot's current template point `x`. `use_for_rotation`: the segments
+  // whose current points may fix G at the start (the trunk's before the limbs are trusted).
+  // With `search_scale`, the scale is searched around `scale`; else it is kept.
+  Fit fit(const std::vector<Eigen::Vector3d>& x, double scale,
+          const std::vector<char>& use_for_rotation, bool search_scale) const;
+
+ private:
+  struct Active;
+  double rms(const SegmentMap& map, const std::vector<int>& slots, double scale) const;
+  SegmentMap local_fit(SegmentMap map, const std::vector<int>& slots, double scale) const;
+  Eigen::Vector3d best_placement(const SegmentMap& map, const std::vector<int>& slots,
+                                 double scale) const;
+  std::optional<Eigen::Matrix3d> fit_g(const std::vector<int>& segments,
+                                       const std::vector<std::vector<Eigen::Vector3d>>& x) const;
+  double joint_icp(Active& a, double scale) const;
+  static Eigen::Vector3d gap(const Active& a, std::size_t joint, double scale);
+
+  const Eigen::MatrixX3d& surface_;
+  const Eigen::MatrixX3d& normals_;
+  const VertexIndex& nearest_;
+  const std::vector<SegmentDef>& segments_;
+  const std::vector<std::vector<int>>& members_;
+  const std::vector<Eigen::Vector3d>& z_;
+  const std::vector<const Eigen::Matrix3d*>& bones_;
+  const std::vector<std::optional<Eigen::Vector3d>>& joint_points_;
+  SegmentFitOptions options_;
+  bool have_bones_ = false;
+};
+
+}  // namespace registration::detail
