@@ -118,18 +118,13 @@ void Registrar::refine(const MarkerFrame& frame, const BoneRotations* bones,
   SegmentFitOptions fit_options;
   fit_options.accept = accept;
   fit_options.joint_weight = options_.joint_weight;
-  std::vector<std::optional<Eigen::Vector3d>> joint_points(n_seg);
-  for (std::size_t g = 0; g < n_seg; ++g) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    std::size_t found = 0;
-    for (int m : segments[g].joint)
-      if (slot_of_marker[std::size_t(m)] >= 0) {
-        sum += z[std::size_t(slot_of_marker[std::size_t(m)])];
-        ++found;
-      }
-    // All of them or none: the mean of a subset is somewhere else.
-    if (found > 0 && found == segments[g].joint.size()) joint_points[g] = sum / double(found);
-  }
+  std::vector<const Eigen::Vector3d*> position(set_.size(), nullptr);  // by marker index
+  for (std::size_t m = 0; m < set_.size(); ++m)
+    if (slot_of_marker[m] >= 0) position[m] = &z[std::size_t(slot_of_marker[m])];
+  std::vector<std::optional<detail::JointPoint>> joint_points(n_seg);
+  for (std::size_t g = 0; g < n_seg; ++g)
+    if (segments[g].joint)
+      joint_points[g] = detail::joint_point(*segments[g].joint, position, height_ / result.scale);
   const SegmentFitter fitter(Q, N_, nearest_offset, segments, members, z, seg_bone, joint_points,
                              fit_options);
   const std::vector<char> every(n_seg, 1);
@@ -142,7 +137,8 @@ void Registrar::refine(const MarkerFrame& frame, const BoneRotations* bones,
   while (rounds < options_.max_fit_iterations) {
     std::vector<Eigen::Vector3d> x(n);
     for (std::size_t k = 0; k < n; ++k) x[k] = q(k);
-    const SegmentFitter::Fit fit = fitter.fit(x, result.scale, rounds == 0 ? in_trunk : every, true);
+    const SegmentFitter::Fit fit =
+        fitter.fit(x, result.scale, rounds == 0 ? in_trunk : every, true);
     const auto& maps = fit.maps;
     scale = fit.scale;
     ++rounds;

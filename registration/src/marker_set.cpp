@@ -1,6 +1,7 @@
 #include "registration/marker_set.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -178,8 +179,31 @@ MarkerSet MarkerSet::from_json(const std::string& text, const std::string& sourc
       }
       if (sj.contains("joint")) {
         if (seg.parent < 0) fail(source, where + ": a joint needs a parent");
-        for (const json& mj : array_field(sj, "joint", source, where))
-          seg.joint.push_back(marker_ref(mj, where + " joint"));
+        const json& jj = sj["joint"];
+        if (!jj.is_object()) fail(source, where + ": \"joint\" must be an object");
+        SegmentJoint joint;
+        for (const json& mj : array_field(jj, "markers", source, where + " joint"))
+          joint.markers.push_back(marker_ref(mj, where + " joint"));
+        if (joint.markers.empty()) fail(source, where + ": a joint needs markers");
+        if (jj.contains("along")) {
+          const json& aj = jj["along"];
+          if (!aj.is_array() || aj.size() != 2)
+            fail(source, where + ": joint \"along\" must be two marker names");
+          joint.from = marker_ref(aj[0], where + " joint");
+          joint.to = marker_ref(aj[1], where + " joint");
+          if (joint.from == joint.to) fail(source, where + ": joint \"along\" needs two markers");
+        }
+        for (const auto& [key, value] :
+             {std::pair{"distance", &joint.distance}, std::pair{"weight", &joint.weight}}) {
+          if (!jj.contains(key)) continue;
+          if (!jj[key].is_number() || !std::isfinite(jj[key].get<double>()))
+            fail(source, where + ": joint \"" + key + "\" must be a number");
+          *value = jj[key].get<double>();
+        }
+        if (joint.distance != 0.0 && joint.from < 0)
+          fail(source, where + ": a joint distance needs \"along\"");
+        if (!(joint.weight > 0.0)) fail(source, where + ": joint weight must be positive");
+        seg.joint = joint;
       }
       set.segments_.push_back(std::move(seg));
     }

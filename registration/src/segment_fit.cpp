@@ -24,6 +24,23 @@ Eigen::Matrix3Xd columns(const std::vector<Eigen::Vector3d>& points) {
 
 }  // namespace
 
+std::optional<JointPoint> joint_point(const SegmentJoint& joint,
+                                      const std::vector<const Eigen::Vector3d*>& position,
+                                      double height) {
+  const auto present = [&](int m) { return m < 0 || position[std::size_t(m)]; };
+  if (!std::all_of(joint.markers.begin(), joint.markers.end(), present) || !present(joint.from) ||
+      !present(joint.to))
+    return std::nullopt;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  for (int m : joint.markers) point += *position[std::size_t(m)] / double(joint.markers.size());
+  if (joint.from >= 0) {
+    const Eigen::Vector3d along =
+        *position[std::size_t(joint.to)] - *position[std::size_t(joint.from)];
+    if (along.norm() > 0.0) point += joint.distance * height * along.normalized();
+  }
+  return JointPoint{point, joint.weight};
+}
+
 // The segments being fitted, their maps and the joints between them.
 struct SegmentFitter::Active {
   std::vector<int> seg;          // segment indices
@@ -31,6 +48,7 @@ struct SegmentFitter::Active {
   struct Joint {
     std::size_t child, parent;  // entries of seg
     Eigen::Vector3d point;      // in the frame: a shared marker, or the segment's joint point
+    double weight;              // of its pull
   };
   std::vector<Joint> joints;
   std::optional<Eigen::Matrix3d> G;  // skeleton -> frame axes, when bones are given
@@ -41,7 +59,7 @@ SegmentFitter::SegmentFitter(const Eigen::MatrixX3d& surface, const Eigen::Matri
                              const std::vector<std::vector<int>>& members,
                              const std::vector<Eigen::Vector3d>& z,
                              const std::vector<const Eigen::Matrix3d*>& bones,
-                             const std::vector<std::optional<Eigen::Vector3d>>& joint_points,
+                             const std::vector<std::optional<JointPoint>>& joint_points,
                              SegmentFitOptions options)
     : surface_(surface),
       normals_(normals),
@@ -146,7 +164,6 @@ double SegmentFitter::joint_icp(Active& act, double scale) const {
         mapped[i].push_back(act.maps[i](z_[std::size_t(k)], scale));
     }
   };
-  const double w = options_.joint_weight;
   // Small stabilisers: a share of the point-to-point distance keeps a flat patch from drifting,
   // and lambda |shift|^2 keeps in place what nothing else pins.
   constexpr double point_share = 0.05, lambda = 0.01;
@@ -190,6 +207,7 @@ double SegmentFitter::joint_icp(Active& act, double scale) const {
     }
     for (const auto& j : act.joints) {
       const auto c = Eigen::Index(3 * j.child), p = Eigen::Index(3 * j.parent);
+      const double w = j.weight;
       const Eigen::Matrix3d W = w * Eigen::Matrix3d::Identity();
       A.block<3, 3>(c, c) += W;
       A.block<3, 3>(p, p) += W;
@@ -213,7 +231,7 @@ double SegmentFitter::joint_icp(Active& act, double scale) const {
       misfit += std::min(d * d, cap);
     }
   for (std::size_t j = 0; j < act.joints.size(); ++j)
-    misfit += w * gap(act, j, scale).squaredNorm();
+    misfit += act.joints[j].weight * gap(act, j, scale).squaredNorm();
   return misfit;
 }
 
@@ -259,9 +277,16 @@ SegmentFitter::Fit SegmentFitter::fit(const std::vector<Eigen::Vector3d>& x, dou
     if (pe >= 0) {
       const auto& pm = members_[std::size_t(parent)];
       for (int k : slots)
-        if (std::find(pm.begin(), pm.end(), k) != pm.end()) at_frame.push_back(z_[std::size_t(k)]);
-      if (at_frame.empty() && joint_points_[g]) at_frame.push_back(*joint_points_[g]);
-      for (const auto& p : at_frame) act.joints.push_back({act.seg.size(), std::size_t(pe), p});
+        if (std::find(pm.begin(), pm.end(), k) != pm.end()) {
+          at_frame.push_back(z_[std::size_t(k)]);
+          act.joints.push_back(
+              {act.seg.size(), std::size_t(pe), at_frame.back(), options_.joint_weight});
+        }
+      if (at_frame.empty() && joint_points_[g]) {
+        at_frame.push_back(joint_points_[g]->point);
+        act.joints.push_back({act.seg.size(), std::size_t(pe), at_frame.back(),
+                              options_.joint_weight * joint_points_[g]->weight});
+      }
     }
     if (!at_frame.empty()) {
       map.frame_centre = mean_of(at_frame);
@@ -307,8 +332,7 @@ SegmentFitter::Fit SegmentFitter::fit(const std::vector<Eigen::Vector3d>& x, dou
   }
   std::vector<Eigen::Matrix3d> held(act.seg.size(), Eigen::Matrix3d::Zero());
   for (const auto& j : act.joints)
-    for (std::size_t e : {j.child, j.parent})
-      held[e] += options_.joint_weight * Eigen::Matrix3d::Identity();
+    for (std::size_t e : {j.child, j.parent}) held[e] += j.weight * Eigen::Matrix3d::Identity();
   for (std::size_t i = 0; i < act.seg.size(); ++i) {
     const auto g = std::size_t(act.seg[i]);
     for (int k : members_[g]) {

@@ -34,9 +34,24 @@ struct SegmentMap {
   }
 };
 
+// Where a segment joins its parent when they share no marker (SegmentDef::joint), in the frame,
+// and how strongly (a share of SegmentFitOptions::joint_weight): an estimated joint centre.
+struct JointPoint {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  double weight = 1.0;
+};
+
+// A segment's joint point in the frame (SegmentJoint), given each marker's frame position or
+// nullptr when absent, and the body height in frame units; nullopt unless all its markers are
+// there.
+std::optional<JointPoint> joint_point(const SegmentJoint& joint,
+                                      const std::vector<const Eigen::Vector3d*>& position,
+                                      double height);
+
 struct SegmentFitOptions {
-  double accept = 0.0;        // a segment fits when its markers' RMS distance to the surface is
-                              // at most this (template units); otherwise it has no map
+  // A segment fits when its markers' RMS distance to the nearest candidates is at most this
+  // (template units); otherwise it has no map. It includes half the vertex spacing or so.
+  double accept = 0.0;
   double joint_weight = 1.0;  // a joint marker's pull, against one marker's surface fit (1)
   double scale_range = 0.08;  // the scale is searched within this fraction of the start
 };
@@ -46,14 +61,14 @@ class SegmentFitter {
   // `surface`: the offset candidates (one row each) with their unit normals, and `nearest` an
   // index over exactly those rows (the mesh numbering of the index is the row). `members`: each
   // segment's markers as slots into `z`, the frame's positions. `bones`: per segment its bone's
-  // rotation (rest -> frame, skeleton axes), or nullptr. `joint_points`: per segment the frame
-  // point where it joins its parent when they share no marker (SegmentDef::joint), or nullopt.
+  // rotation (rest -> frame, skeleton axes), or nullptr. `joint_points`: per segment its
+  // JointPoint, or nullopt.
   // The references must outlive the fitter.
   SegmentFitter(const Eigen::MatrixX3d& surface, const Eigen::MatrixX3d& normals,
                 const VertexIndex& nearest, const std::vector<SegmentDef>& segments,
                 const std::vector<std::vector<int>>& members, const std::vector<Eigen::Vector3d>& z,
                 const std::vector<const Eigen::Matrix3d*>& bones,
-                const std::vector<std::optional<Eigen::Vector3d>>& joint_points,
+                const std::vector<std::optional<JointPoint>>& joint_points,
                 SegmentFitOptions options);
 
   struct Fit {
@@ -89,7 +104,7 @@ class SegmentFitter {
   const std::vector<std::vector<int>>& members_;
   const std::vector<Eigen::Vector3d>& z_;
   const std::vector<const Eigen::Matrix3d*>& bones_;
-  const std::vector<std::optional<Eigen::Vector3d>>& joint_points_;
+  const std::vector<std::optional<JointPoint>>& joint_points_;
   SegmentFitOptions options_;
   bool have_bones_ = false;
 };

@@ -16,6 +16,10 @@ using namespace registration;
 
 namespace {
 
+// The fit's acceptance for the small body: 0.004 of the height as in the registrar, plus the
+// larger vertex spacing of 6,000 vertices (distances are to the nearest vertex).
+constexpr double kAccept = 0.012;
+
 const synth::SyntheticBody& small_body(double height = 1.75) {
   static const synth::SyntheticBody b175 = synth::make_body({1.75, 6000});
   static const synth::SyntheticBody b190 = synth::make_body({1.90, 6000});
@@ -29,7 +33,7 @@ struct FitWorld {
   std::vector<std::vector<int>> members;
   std::vector<Eigen::Vector3d> z, truth;  // per marker (set order): frame and true offset point
   std::vector<const Eigen::Matrix3d*> bones;
-  std::vector<std::optional<Eigen::Vector3d>> joints;
+  std::vector<std::optional<detail::JointPoint>> joints;
   BoneRotations rotations;
   std::unique_ptr<VertexIndex> nearest;
 
@@ -56,11 +60,14 @@ struct FitWorld {
     for (const SegmentDef& seg : set.segments()) {
       members.push_back(seg.markers);
       bones.push_back(with_bones ? &rotations.at(seg.bone) : nullptr);
-      std::optional<Eigen::Vector3d> joint;
-      if (!seg.joint.empty()) {
-        joint = Eigen::Vector3d::Zero();
-        for (int m : seg.joint) *joint += z[std::size_t(m)] / double(seg.joint.size());
-      }
+      std::vector<const Eigen::Vector3d*> position;
+      for (const auto& p : z) position.push_back(&p);
+      std::optional<detail::JointPoint> joint;
+      // Estimated joint centres (a marker moved "along" a direction, the shoulders) are left
+      // out: the generator's skinning moves the acromion marker with the arm, so they are only
+      // near the truth, and these tests check the exact model.
+      if (seg.joint && seg.joint->from < 0)
+        joint = detail::joint_point(*seg.joint, position, subject.height);
       joints.push_back(joint);
     }
   }
@@ -101,7 +108,7 @@ TEST(SegmentFitter, MapsAPosedBodyBackOntoItsTemplate) {
   std::vector<Eigen::Vector3d> start = w.truth;
   for (auto& x : start) x.z() += 0.02;
   const std::vector<char> all(w.members.size(), 1);
-  const auto fit = w.fitter(0.007).fit(start, 1.0, all, true);
+  const auto fit = w.fitter(kAccept).fit(start, 1.0, all, true);
   EXPECT_NEAR(fit.scale, 1.0, 0.01);
   EXPECT_LT(w.worst_error(fit), 0.008);
 }
@@ -112,7 +119,7 @@ TEST(SegmentFitter, FindsTheScaleOfATallerSubject) {
   const FitWorld w(small_body(1.75), small_body(1.90), "arms_down", true);
   const std::vector<char> all(w.members.size(), 1);
   const double truth = 1.75 / 1.90;
-  const auto fit = w.fitter(0.007).fit(w.truth, truth * 1.04, all, true);
+  const auto fit = w.fitter(kAccept).fit(w.truth, truth * 1.04, all, true);
   EXPECT_NEAR(fit.scale, truth, 0.006 * truth);
   EXPECT_LT(w.worst_error(fit), 0.008);
 }
@@ -127,9 +134,9 @@ TEST(SegmentFitter, JointsStopAForearmSlidingAlongItsAxis) {
   for (const char* m : {"LUPA", "LELB", "LFRM", "LWRA", "LWRB", "LFIN"})
     start[std::size_t(set.find(m))].x() += 0.04;
   const std::vector<char> all(w.members.size(), 1);
-  EXPECT_LT(w.worst_error(w.fitter(0.007).fit(start, 1.0, all, false)), 0.008);
+  EXPECT_LT(w.worst_error(w.fitter(kAccept).fit(start, 1.0, all, false)), 0.008);
   // Without the joints the forearm stays where it was put.
-  EXPECT_GT(w.worst_error(w.fitter(0.007, 0.0).fit(start, 1.0, all, false)), 0.02);
+  EXPECT_GT(w.worst_error(w.fitter(kAccept, 0.0).fit(start, 1.0, all, false)), 0.02);
 }
 
 TEST(SegmentFitter, WithoutBonesFitsRotationsFromTheMarkers) {
@@ -210,19 +217,14 @@ DemoRun run_demo_poses(unsigned seed, const RegistrationOptions& options, bool s
 }  // namespace
 
 TEST(ArticulatedDemo, MeetsTheTargetsOnTheDemoPoses) {
-  // Issue 5's bar on the demo's seed: median <= 15 mm, >= 85% within 20 mm, none beyond 50 mm,
-  // and a confidence whose ROC area for "error > 30 mm" is at least 0.85. Two more seeds must
-  // keep the median and the share within 20 mm; their worst placements are printed, not held
-  // to 50 mm (seed 2's crouch slides the reaching left arm 70-80 mm along its axis: no joint
-  // holds an upper arm to the chest; README).
+  // Issue 5's bar, on the demo's seed and two more: median <= 15 mm, >= 85% within 20 mm, none
+  // beyond 50 mm, and a confidence whose ROC area for "error > 30 mm" is at least 0.85.
   for (unsigned seed : {1u, 2u, 3u}) {
     const DemoRun run = run_demo_poses(seed, RegistrationOptions{}, true);
     std::vector<double> all;
     for (const auto& [label, e] : run.errors) {
       all.insert(all.end(), e.begin(), e.end());
-      if (seed == 1) {
-        EXPECT_LE(summarise(e).max_mm, 50.0) << label;
-      }
+      EXPECT_LE(summarise(e).max_mm, 50.0) << label << ", seed " << seed;
     }
     const ErrorSummary s = summarise(all);
     std::cout << "seed " << seed << ": median " << s.median_mm << " mm, " << 100 * s.within_20mm
@@ -230,14 +232,15 @@ TEST(ArticulatedDemo, MeetsTheTargetsOnTheDemoPoses) {
               << describe_confidence(run.confidence, run.scored_errors);
     EXPECT_LE(s.median_mm, 15.0) << "seed " << seed;
     EXPECT_GE(s.within_20mm, 0.85) << "seed " << seed;
-    if (seed == 1) {
-      std::vector<double> score;
-      std::vector<bool> bad;
-      for (std::size_t i = 0; i < run.confidence.size(); ++i) {
-        score.push_back(1.0 - run.confidence[i]);
-        bad.push_back(run.scored_errors[i] > 30.0);
-      }
-      EXPECT_GE(roc_auc(score, bad), 0.85);
+    std::vector<double> score;
+    std::vector<bool> bad;
+    for (std::size_t i = 0; i < run.confidence.size(); ++i) {
+      score.push_back(1.0 - run.confidence[i]);
+      bad.push_back(run.scored_errors[i] > 30.0);
+    }
+    const double auc = roc_auc(score, bad);
+    if (!std::isnan(auc)) {  // nan: nothing over 30 mm to rank
+      EXPECT_GE(auc, 0.85) << "seed " << seed;
     }
   }
 }

@@ -112,6 +112,20 @@ TEST(MarkerSet, RejectsBrokenFiles) {
   bad(R"({"parts": [{"name": "a", "markers": ["X"]}], "steps": [["X"], ["X"]]})");
   bad(R"({"parts": [{"name": "a", "markers": ["X"]}], "steps": [["Q"]]})");
   bad(R"({"parts": [{"name": "a", "markers": ["X"]}], "limbs": [["X", "X"]]})");
+  // Segments: a parent listed later or unknown, a joint without a parent, an "along" that is
+  // not two markers, a distance without a direction, a weight that is not positive.
+  const std::string xyz = R"("parts": [{"name": "a", "markers": ["X", "Y", "Z"]}])";
+  bad("{" + xyz + R"(, "segments": [{"name": "s", "parent": "t", "markers": ["X", "Y"]},
+                                     {"name": "t", "markers": ["Y", "Z"]}]})");
+  bad("{" + xyz + R"(, "segments": [{"name": "s", "markers": ["X", "Y"],
+                                      "joint": {"markers": ["Z"]}}]})");
+  const std::string parent = R"({"name": "p", "markers": ["Y", "Z"]}, )";
+  for (const char* joint :
+       {R"({"markers": []})", R"({"markers": ["Z"], "along": ["X"]})",
+        R"({"markers": ["Z"], "along": ["X", "X"]})", R"({"markers": ["Z"], "distance": 0.1})",
+        R"({"markers": ["Z"], "weight": 0})", R"({"markers": ["Q"]})"})
+    bad("{" + xyz + R"(, "segments": [)" + parent +
+        R"({"name": "s", "parent": "p", "markers": ["X", "Y"], "joint": )" + joint + "}]}");
   try {
     MarkerSet::from_json(R"({"parts": [{"name": "a", "markers": ["X"]}], "steps": [["Q"]]})",
                          "my_set.json");
@@ -126,6 +140,31 @@ TEST(MarkerSet, UnsteppedMarkersJoinLast) {
       R"({"parts": [{"name": "a", "markers": ["X", "Y", "Z"]}], "steps": [["Y"]]})", "t");
   ASSERT_EQ(s.steps().size(), 2u);
   EXPECT_EQ(names(s, s.steps()[1]), (std::vector<std::string>{"X", "Z"}));
+}
+
+TEST(MarkerSet, SegmentsFormATreeWithJoints) {
+  const MarkerSet& s = MarkerSet::cmu41();
+  const auto seg = [&](const std::string& name) {
+    for (const SegmentDef& d : s.segments())
+      if (d.name == name) return d;
+    ADD_FAILURE() << "no segment " << name;
+    return SegmentDef{};
+  };
+  EXPECT_EQ(s.segments().front().name, "pelvis");
+  EXPECT_EQ(s.segments().front().parent, -1);
+  for (const SegmentDef& d : s.segments()) {
+    EXPECT_FALSE(d.bone.empty()) << d.name;                   // every segment turns with a bone
+    EXPECT_LT(d.parent, &d - s.segments().data()) << d.name;  // parents first (-1: none)
+  }
+  EXPECT_EQ(s.segments()[std::size_t(seg("left_forearm").parent)].name, "left_upper_arm");
+  ASSERT_TRUE(seg("head").joint.has_value());
+  EXPECT_EQ(names(s, seg("head").joint->markers), (std::vector<std::string>{"C7", "CLAV"}));
+  const auto shoulder = seg("right_upper_arm").joint;
+  ASSERT_TRUE(shoulder.has_value());
+  EXPECT_EQ(s.marker(shoulder->from), "CLAV");
+  EXPECT_EQ(s.marker(shoulder->to), "STRN");
+  EXPECT_GT(shoulder->distance, 0.0);
+  EXPECT_LT(shoulder->weight, 1.0);
 }
 
 TEST(MarkerSet, FineSetSplitsTheLimbsAtTheirJoints) {

@@ -19,26 +19,36 @@
 // (proximal, joint, distal) marker triples whose bend measures limb flexion (--frame auto);
 // "segments" (optional) are near-rigid groups of markers, a tree of their own listed parents
 // first: each optionally moved by a skeleton bone, joined to its parent at the markers they
-// share (the joint: LELB between upper arm and forearm) or else at the mean of its "joint"
-// markers (optional). "trunk" (optional; default: the root
-// part) are the parts that move together in every pose. Both are for the articulated method
-// (registrar.hpp); the parts tree is the paper's.
+// share (the joint: LELB between upper arm and forearm) or else at its "joint" (optional:
+// {"markers": [...], "along": [from, to], "distance": d, "weight": w}, SegmentJoint). "trunk"
+// (optional; default: the root part) are the parts that move together in every pose. Both are for
+// the articulated method (registrar.hpp); the parts tree is the paper's.
 
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace registration {
 
+// Where a segment joins its parent when the two share no marker: the mean of `markers`, moved
+// `distance` (a fraction of the body height) along the direction from marker `from` to marker
+// `to` when those are given (the shoulder joint centre below the acromion marker, down the
+// sternum), pulling with `weight` times a shared marker's strength.
+struct SegmentJoint {
+  std::vector<int> markers;
+  int from = -1, to = -1;
+  double distance = 0.0;
+  double weight = 1.0;
+};
+
 struct SegmentDef {
   std::string name;
-  std::vector<int> markers;  // at least two
-  std::string bone;          // the skeleton bone that moves it, or empty
-  int parent = -1;           // index into MarkerSet::segments (listed earlier), or -1
-  // Markers whose mean is where it joins its parent when the two share none (the head's neck:
-  // C7 and CLAV), or empty.
-  std::vector<int> joint;
+  std::vector<int> markers;           // at least two
+  std::string bone;                   // the skeleton bone that moves it, or empty
+  int parent = -1;                    // index into MarkerSet::segments (listed earlier), or -1
+  std::optional<SegmentJoint> joint;  // with a parent it shares no marker with, or none
 };
 
 struct BodyPartDef {
