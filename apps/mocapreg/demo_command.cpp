@@ -101,9 +101,9 @@ fs::path temporary_folder() {
 int run_demo(const DemoArgs& args) {
   const fs::path root = args.keep.empty() ? temporary_folder() : fs::path(args.keep);
   const bool remove_after = args.keep.empty();
-  std::cout << "mocapreg demo: generated bodies with ground truth, method '" << args.method << "'"
-            << (args.skeleton ? " with the skeleton's rotations" : "")
-            << (args.marker_set.empty() ? "" : ", marker set " + args.marker_set)
+  std::cout << "mocapreg demo: generated bodies with ground truth, method '" << args.method.method
+            << "'" << (args.skeleton ? " with the skeleton's rotations" : "")
+            << (args.method.marker_set.empty() ? "" : ", marker set " + args.method.marker_set)
             << ", rough priors (10-30 mm off) for " << synth::default_prior_markers().size()
             << " markers\n  cases in " << root.string()
             << (remove_after ? " (removed at the end; --keep DIR keeps them)" : "") << "\n\n";
@@ -141,13 +141,10 @@ int run_demo(const DemoArgs& args) {
           ra.frames =
               std::to_string(k) + ":" + std::to_string(k + std::size_t(body.walk_frames)) + ":2";
         ra.method = args.method;
-        ra.marker_set = args.marker_set;
         if (args.skeleton) {
           ra.skeleton = (dir / "skeleton.asf").string();
           ra.motion = (dir / "motion.amc").string();
         }
-        ra.delta_frac = args.delta_frac;
-        ra.sigma_frac = args.sigma_frac;
         ra.quiet = true;
         ra.output = (dir / ("result_" + std::to_string(k) + ".json")).string();
         const RegisterOutcome out = register_frame(ra);

@@ -4,16 +4,16 @@
 
 #include <string>
 
+#include "register_command.hpp"
+
 namespace mocapreg {
 
 struct DemoArgs {
-  std::string method = "articulated",
-              keep;        // keep: write the cases here instead of a temporary folder
-  std::string marker_set;  // a marker set file (default: the built-in CMU41)
-  bool skeleton = true;    // register with the generated skeleton's motion
+  MethodArgs method;
+  std::string keep;      // write the cases here instead of a temporary folder
+  bool skeleton = true;  // register with the generated skeleton's motion
   int vertices = 24000;
   unsigned seed = 1;
-  double delta_frac = 0.02, sigma_frac = 0.02;
   bool quiet = false;
 };
 

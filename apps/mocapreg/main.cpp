@@ -13,6 +13,39 @@
 #include "register_command.hpp"
 #include "registration/file_info.hpp"
 
+namespace {
+
+// The options both `register` and `demo` take: the method and its tuning.
+void add_method_options(CLI::App* cmd, mocapreg::MethodArgs& m) {
+  cmd->add_option("--method", m.method, "registration method")
+      ->check(CLI::IsMember({"paper", "articulated"}))
+      ->capture_default_str();
+  cmd->add_option("--marker-set", m.marker_set, "marker set JSON (default: built-in CMU41)");
+  cmd->add_option("--delta-frac", m.delta_frac, "eq. 2 delta as a fraction of the mesh height")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--sigma-frac", m.sigma_frac, "eq. 1 sigma as a fraction of the mesh height")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--kernel", m.kernel, "message kernel")
+      ->check(CLI::IsMember({"auto", "reference", "dense_simd", "spatial", "separable"}))
+      ->capture_default_str();
+  cmd->add_option("--marker-offset", m.marker_offset,
+                  "articulated: how far markers sit off the skin, metres of the subject")
+      ->check(CLI::Range(0.0, 0.1))
+      ->capture_default_str();
+  cmd->add_option("--joint-weight", m.joint_weight,
+                  "articulated: pull holding segments together at their joints (0: none)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--scale-range", m.scale_range,
+                  "articulated: search the scale within this fraction of step 1's (0: keep it)")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"mocapreg: unsupervised registration of motion-capture markers on a 3D mesh"};
   app.require_subcommand(1);
@@ -31,49 +64,30 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   r->add_option("--frames", reg.frames,
                 "A:B:STEP: register frames A, A+STEP, ... before B (0-based) and fuse them");
-  r->add_option("--method", reg.method, "registration method")
-      ->check(CLI::IsMember({"paper", "articulated"}))
-      ->capture_default_str();
   r->add_option("--skeleton", reg.skeleton, "ASF skeleton (with --motion): bone rotations as M_p");
   r->add_option("--motion", reg.motion, "AMC motion, frame-aligned with the marker file");
-  r->add_option("--marker-set", reg.marker_set, "marker set JSON (default: built-in CMU41)");
   r->add_option("--mesh-group", reg.mesh_groups,
                 "restrict vertices to these face groups (repeatable)");
   r->add_option("--mesh-units", reg.mesh_units, "mesh length unit")
       ->check(CLI::IsMember({"auto", "m", "dm", "cm", "mm"}))
       ->capture_default_str();
-  r->add_option("--delta-frac", reg.delta_frac, "eq. 2 delta as a fraction of the mesh height")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  r->add_option("--sigma-frac", reg.sigma_frac, "eq. 1 sigma as a fraction of the mesh height")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  r->add_option("--kernel", reg.kernel, "message kernel")
-      ->check(CLI::IsMember({"auto", "reference", "dense_simd", "spatial", "separable"}))
-      ->capture_default_str();
   r->add_option("--export-ply", reg.export_ply,
                 "PLY of the mesh with found (red) and prior (blue) points");
+  add_method_options(r, reg.method);
   r->add_flag("-q,--quiet", reg.quiet, "no progress on standard error");
 
   mocapreg::DemoArgs demo;
   CLI::App* d =
       app.add_subcommand("demo", "register generated bodies with ground truth; print accuracy");
-  d->add_option("--method", demo.method, "registration method")
-      ->check(CLI::IsMember({"paper", "articulated"}))
-      ->capture_default_str();
   d->add_option("--vertices", demo.vertices, "vertices of the generated body")
       ->check(CLI::Range(1000, 500000))
       ->capture_default_str();
   d->add_option("--seed", demo.seed, "noise and prior seed")->capture_default_str();
-  d->add_option("--delta-frac", demo.delta_frac, "eq. 2 delta fraction")
-      ->check(CLI::PositiveNumber);
-  d->add_option("--sigma-frac", demo.sigma_frac, "eq. 1 sigma fraction")
-      ->check(CLI::PositiveNumber);
   d->add_option("--keep", demo.keep, "write the generated cases to this folder and keep them");
-  d->add_option("--marker-set", demo.marker_set, "marker set JSON (default: built-in CMU41)");
   d->add_flag("--skeleton,!--no-skeleton", demo.skeleton,
               "register with the generated skeleton's motion (bone rotations; default) or from "
               "the markers alone");
+  add_method_options(d, demo.method);
   d->add_flag("-q,--quiet", demo.quiet, "no progress on standard error");
 
   mocapreg::EvaluateArgs eval;

@@ -81,20 +81,29 @@ std::vector<std::size_t> parse_frame_range(const std::string& text, const Marker
 
 }  // namespace
 
+RegistrationOptions registration_options(const MethodArgs& a) {
+  RegistrationOptions options;
+  options.method = method_from_string(a.method);
+  options.delta_frac = a.delta_frac;
+  options.sigma_frac = a.sigma_frac;
+  options.kernel = pgm::message_kernel_from_string(a.kernel);
+  options.marker_offset = a.marker_offset;
+  options.joint_weight = a.joint_weight;
+  options.fit_scale_range = a.scale_range;
+  return options;
+}
+
 RegisterOutcome register_frame(const RegisterArgs& a) {
   MeshReadOptions mesh_options;
   mesh_options.units = length_unit_from_string(a.mesh_units);
   const TriMesh mesh = read_mesh(a.mesh, mesh_options);
   const std::vector<int> candidates =
       naming(a.mesh, [&] { return vertices_of_groups(mesh, a.mesh_groups); });
-  const MarkerSet set = a.marker_set.empty() ? MarkerSet::cmu41() : MarkerSet::read(a.marker_set);
+  const MarkerSet set =
+      a.method.marker_set.empty() ? MarkerSet::cmu41() : MarkerSet::read(a.method.marker_set);
   const auto priors = read_priors(a.priors);
 
-  RegistrationOptions options;
-  options.method = method_from_string(a.method);
-  options.delta_frac = a.delta_frac;
-  options.sigma_frac = a.sigma_frac;
-  options.kernel = pgm::message_kernel_from_string(a.kernel);
+  RegistrationOptions options = registration_options(a.method);
   if (!a.quiet)
     options.progress = [](const std::string& line) { std::cerr << "mocapreg: " << line << "\n"; };
   const Registrar registrar =
@@ -138,7 +147,7 @@ RegisterOutcome register_frame(const RegisterArgs& a) {
   info.mesh = a.mesh;
   info.markers = a.markers;
   info.priors = a.priors;
-  info.marker_set = a.marker_set.empty() ? set.name() + " (built-in)" : a.marker_set;
+  info.marker_set = a.method.marker_set.empty() ? set.name() + " (built-in)" : a.method.marker_set;
   info.skeleton = a.skeleton;
   info.motion = a.motion;
   info.mesh_groups = a.mesh_groups;

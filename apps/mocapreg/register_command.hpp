@@ -9,12 +9,22 @@
 
 namespace mocapreg {
 
-struct RegisterArgs {
-  std::string mesh, markers, priors, marker_set, skeleton, motion, output, export_ply;
-  std::vector<std::string> mesh_groups;
-  std::string mesh_units = "auto", frame = "auto", method = "articulated", kernel = "auto";
-  std::string frames;  // A:B:STEP: register these frames and fuse them (overrides frame)
+// The method and its tuning, for `register` and `demo` alike.
+struct MethodArgs {
+  std::string method = "articulated", kernel = "auto";
+  std::string marker_set;  // a marker set file (default: the built-in CMU41)
   double delta_frac = 0.02, sigma_frac = 0.02;
+  double marker_offset = 0.012, joint_weight = 1.0, scale_range = 0.08;  // articulated
+};
+// RegistrationOptions from them (without progress). Throws pgm::Error for a bad value.
+registration::RegistrationOptions registration_options(const MethodArgs& args);
+
+struct RegisterArgs {
+  std::string mesh, markers, priors, skeleton, motion, output, export_ply;
+  std::vector<std::string> mesh_groups;
+  std::string mesh_units = "auto", frame = "auto";
+  std::string frames;  // A:B:STEP: register these frames and fuse them (overrides frame)
+  MethodArgs method;
   bool quiet = false;
 };
 

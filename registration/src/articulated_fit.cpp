@@ -118,6 +118,7 @@ void Registrar::refine(const MarkerFrame& frame, const BoneRotations* bones,
   SegmentFitOptions fit_options;
   fit_options.accept = accept;
   fit_options.joint_weight = options_.joint_weight;
+  fit_options.scale_range = options_.fit_scale_range;
   std::vector<const Eigen::Vector3d*> position(set_.size(), nullptr);  // by marker index
   for (std::size_t m = 0; m < set_.size(); ++m)
     if (slot_of_marker[m] >= 0) position[m] = &z[std::size_t(slot_of_marker[m])];
@@ -138,7 +139,7 @@ void Registrar::refine(const MarkerFrame& frame, const BoneRotations* bones,
     std::vector<Eigen::Vector3d> x(n);
     for (std::size_t k = 0; k < n; ++k) x[k] = q(k);
     const SegmentFitter::Fit fit =
-        fitter.fit(x, result.scale, rounds == 0 ? in_trunk : every, true);
+        fitter.fit(x, result.scale, rounds == 0 ? in_trunk : every, options_.fit_scale_range > 0.0);
     const auto& maps = fit.maps;
     scale = fit.scale;
     ++rounds;

@@ -100,6 +100,11 @@ Registrar::Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet
   if (!(options_.delta_frac > 0.0) || !(options_.sigma_frac > 0.0) ||
       !std::isfinite(options_.delta_frac) || !std::isfinite(options_.sigma_frac))
     throw pgm::Error("delta and sigma fractions must be positive and finite");
+  const auto in_range = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
+  if (!in_range(options_.marker_offset, 0.0, 0.1) || !in_range(options_.joint_weight, 0.0, 1e3) ||
+      !in_range(options_.fit_scale_range, 0.0, 0.5))
+    throw pgm::Error(
+        "marker offset (0-0.1 m), joint weight (0-1000) and scale range (0-0.5) out of range");
   if (candidates_.empty()) throw pgm::Error("no candidate vertices");
   state_of_vertex_.assign(std::size_t(V_.rows()), -1);
   for (std::size_t s = 0; s < candidates_.size(); ++s)

@@ -61,6 +61,8 @@ struct RegistrationOptions {
   // Articulated: how strongly a joint marker's two segment maps are pulled to one template point,
   // against one marker's surface fit (1).
   double joint_weight = 1.0;
+  // Articulated: the scale is searched within this fraction of step 1's estimate (0: kept).
+  double fit_scale_range = 0.08;
   pgm::MessageKernel kernel = pgm::MessageKernel::Auto;
   std::function<void(const std::string&)> progress;  // one line per step, when set
 };
