@@ -1,5 +1,6 @@
-// One frame of 41 CMU markers registered on the generated 24,000-vertex body (issue 4's "under
-// 5 s" target): the whole Registrar::run, and its parts as counters (tree BP per step, the rest).
+// One frame of 41 CMU markers registered on the generated 24,000-vertex body (the "under 5 s"
+// target of issues 4 and 5): the whole Registrar::run by the paper's method and the articulated
+// one, and its parts as counters (the paper's steps, the articulated fit, the rest).
 
 #include <benchmark/benchmark.h>
 
@@ -16,17 +17,24 @@ const synth::SyntheticBody& body() {
   return b;
 }
 
-void BM_RegisterFrame(benchmark::State& state, const std::string& pose) {
+// One frame by `method`, with the skeleton's bone rotations when `skeleton`.
+void BM_RegisterFrame(benchmark::State& state, Method method, const std::string& pose,
+                      bool skeleton) {
   const synth::SyntheticBody& b = body();
+  RegistrationOptions options;
+  options.method = method;
   const Registrar reg(b.mesh, vertices_of_groups(b.mesh, {}), MarkerSet::cmu41(),
-                      synth::rough_priors(b));
-  const MarkerFrame frame = synth::make_frame(b, synth::named_pose(b, pose));
-  double steps = 0.0, total = 0.0;
+                      synth::rough_priors(b), options);
+  const MotionFrame motion = synth::named_pose(b, pose);
+  const MarkerFrame frame = synth::make_frame(b, motion);
+  const BoneRotations bones = bone_rotations(b.skeleton, forward_kinematics(b.skeleton, motion));
+  double steps = 0.0, fit = 0.0, total = 0.0;
   std::size_t messages = 0;
   for (auto _ : state) {
-    const Registration r = reg.run(frame);
+    const Registration r = reg.run(frame, skeleton ? &bones : nullptr);
     benchmark::DoNotOptimize(r.markers.data());
     total += r.seconds;
+    fit += r.fit_seconds;
     for (const StepReport& s : r.steps) {
       steps += s.seconds;
       for (const auto& [kernel, count] : s.kernels) messages += count;
@@ -34,19 +42,25 @@ void BM_RegisterFrame(benchmark::State& state, const std::string& pose) {
   }
   const double n = double(state.iterations());
   state.counters["vertices"] = double(b.mesh.num_vertices());
-  state.counters["steps_s"] = steps / n;
-  state.counters["other_s"] = (total - steps) / n;
+  state.counters["steps_s"] = steps / n;  // the paper's steps (tree BP and potentials)
+  state.counters["fit_s"] = fit / n;      // the articulated fit, when that is the method
+  state.counters["other_s"] = (total - steps - fit) / n;
   state.counters["messages"] = double(messages) / n;
 }
 
-BENCHMARK_CAPTURE(BM_RegisterFrame, rest, std::string("rest"))
-    ->Unit(benchmark::kSecond)
-    ->UseRealTime()
-    ->Iterations(2);
-BENCHMARK_CAPTURE(BM_RegisterFrame, walk, std::string("walk"))
-    ->Unit(benchmark::kSecond)
-    ->UseRealTime()
-    ->Iterations(2);
+#define REGISTER_FRAME(name, method, pose, skeleton)                             \
+  BENCHMARK_CAPTURE(BM_RegisterFrame, name, method, std::string(pose), skeleton) \
+      ->Unit(benchmark::kSecond)                                                 \
+      ->UseRealTime()                                                            \
+      ->Iterations(2)
+
+REGISTER_FRAME(paper_rest, Method::Paper, "rest", false);
+REGISTER_FRAME(paper_walk, Method::Paper, "walk", false);
+REGISTER_FRAME(paper_crouch, Method::Paper, "crouch", false);
+REGISTER_FRAME(articulated_rest_skeleton, Method::Articulated, "rest", true);
+REGISTER_FRAME(articulated_walk_skeleton, Method::Articulated, "walk", true);
+REGISTER_FRAME(articulated_crouch_skeleton, Method::Articulated, "crouch", true);
+REGISTER_FRAME(articulated_walk_markers_only, Method::Articulated, "walk", false);
 
 }  // namespace
 
