@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
   r->add_option("--frame", reg.frame, "0-based frame index, or 'auto' (least limb flexion)")
       ->capture_default_str();
   r->add_option("--frames", reg.frames,
-                "A:B:STEP: register frames A, A+STEP, ... before B (0-based) and fuse them");
+                "A:B:STEP: register frames A, A+STEP, ... before B (0-based) and fuse them; "
+                "auto:N: the N frames whose poses differ most");
   r->add_option("--skeleton", reg.skeleton, "ASF skeleton (with --motion): bone rotations as M_p");
   r->add_option("--motion", reg.motion, "AMC motion, frame-aligned with the marker file");
   r->add_option("--mesh-group", reg.mesh_groups,

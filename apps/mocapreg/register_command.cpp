@@ -45,9 +45,21 @@ std::size_t parse_frame(const std::string& text, const MarkerTrial& trial, const
 
 // A:B:STEP (0-based, B excluded, STEP 1 when left out; B may be left out for the end).
 std::vector<std::size_t> parse_frame_range(const std::string& text, const MarkerTrial& trial,
-                                           const std::string& file) {
+                                           const MarkerSet& set, const std::string& file) {
+  if (text.rfind("auto:", 0) == 0) {  // auto:N, the N most diverse poses
+    std::size_t used = 0;
+    long long n = -1;
+    try {
+      n = std::stoll(text.substr(5), &used);
+    } catch (const std::exception&) {
+    }
+    if (n < 1 || used != text.size() - 5)
+      throw pgm::Error("--frames auto:N needs a positive count N, not '" + text + "'");
+    return diverse_frames(trial, set, std::size_t(n));
+  }
   const auto bad = [&] {
-    return pgm::Error("--frames must be A:B or A:B:STEP (0-based, B excluded), not '" + text + "'");
+    return pgm::Error("--frames must be A:B, A:B:STEP (0-based, B excluded) or auto:N, not '" +
+                      text + "'");
   };
   std::vector<long long> v;
   std::size_t at = 0;
@@ -112,7 +124,7 @@ RegisterOutcome register_frame(const RegisterArgs& a) {
   const MarkerTrial trial = read_markers(a.markers);
   std::vector<std::size_t> frames;
   if (!a.frames.empty())
-    frames = parse_frame_range(a.frames, trial, a.markers);
+    frames = parse_frame_range(a.frames, trial, set, a.markers);
   else
     frames = {parse_frame(a.frame, trial, set, a.markers)};
 

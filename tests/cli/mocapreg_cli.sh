@@ -34,7 +34,13 @@ grep -q '"frame_choice": "auto"' "$work/auto.json" || fail "frame auto not recor
 "$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" \
   --frames 6:18:3 --method articulated -q -o "$work/fused.json" || fail "register --frames"
 grep -q '"spread_mm"' "$work/fused.json" && grep -q '"frames": \[' "$work/fused.json" || fail "fused fields"
-grep -q '"confidence"' "$work/fused.json" || fail "confidence"
+grep -q '"confidence"' "$work/fused.json" && grep -q '"trusted"' "$work/fused.json" || fail "confidence"
+# --frames auto:N: three diverse poses of the demo trial, with the skeleton.
+"$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" \
+  --skeleton "$case/skeleton.asf" --motion "$case/motion.amc" --frames auto:3 -q -o "$work/diverse.json" \
+  || fail "register --frames auto:3"
+tr -d ' \n' < "$work/diverse.json" | grep -qE '"inputs":\{[^}]*"frames":\[[0-9]+,[0-9]+,[0-9]+\]' \
+  || fail "--frames auto:3 did not register 3 frames"
 "$bin" evaluate "$work/fused.json" --truth "$case/truth.json" --mesh "$case/body.obj" | grep -q "area under the ROC" || fail "evaluate AUC"
 
 # evaluate: per-marker lines and the summary.
@@ -70,6 +76,7 @@ expect_error nothere.obj register --mesh "$work/nothere.obj" --markers "$case/tr
 expect_error nope "${reg[@]}" --mesh-group nope
 expect_error "selects no frame" "${reg[@]}" --frames 500:600
 expect_error "frames must be" "${reg[@]}" --frames 1:x
+expect_error "positive count" "${reg[@]}" --frames auto:0
 printf 'v 0 0 0\nv 1 0 nan\nf 1 2 1\n' > "$work/nan.obj"
 expect_error nan.obj register --mesh "$work/nan.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" -o "$work/keep.json"
 expect_error motion "${reg[@]}" --skeleton "$case/skeleton.asf"

@@ -362,6 +362,29 @@ TEST(FrameChoice, PicksTheLeastBentFrame) {
   EXPECT_NE(least_flexion_frame(trial, set), 2u);
 }
 
+TEST(FrameChoice, DiverseFramesSpreadOverThePoses) {
+  const auto& b = body();
+  MarkerTrial trial;
+  for (const std::string pose : {"rest", "rest", "crouch", "rest", "walk", "crouch"}) {
+    const MarkerFrame f = synth::make_frame(b, synth::named_pose(b, pose));
+    trial.names = f.names;
+    trial.frames.push_back(f.positions);
+    trial.valid.push_back(f.valid);
+  }
+  const MarkerSet& set = MarkerSet::cmu41();
+  // The least bent rest frame first, then the crouch farthest from it, then the walk; never a
+  // frame twice, and no more than there are.
+  EXPECT_EQ(diverse_frames(trial, set, 1), (std::vector<std::size_t>{0}));
+  // (Both crouch frames are the same frame, so the first of them is taken.)
+  EXPECT_EQ(diverse_frames(trial, set, 3), (std::vector<std::size_t>{0, 2, 4}));
+  EXPECT_EQ(diverse_frames(trial, set, 99).size(), 6u);
+  // Without limbs to compare: evenly spaced.
+  const MarkerSet no_limbs =
+      MarkerSet::from_json(R"({"parts": [{"name": "a", "markers": ["CLAV", "STRN", "C7"]}]})", "t");
+  EXPECT_EQ(diverse_frames(trial, no_limbs, 3), (std::vector<std::size_t>{0, 2, 4}));
+  EXPECT_THROW(diverse_frames(trial, set, 0), pgm::Error);
+}
+
 TEST(Registrar, ArticulatedKeepsAnExactAnswer) {
   // The truth is a fixed point of the articulated refinement: every segment fits exactly and
   // every fitted point sits on its true vertex (no skin offset in these frames).

@@ -5,6 +5,8 @@
 #include "registration/marker_set.hpp"
 #include "registration/markers.hpp"
 
+#include <vector>
+
 namespace registration {
 
 // Limb flexion of one frame: the sum over the marker set's limbs (proximal, joint, distal) of
@@ -16,5 +18,12 @@ double limb_flexion(const MarkerTrial& trial, std::size_t frame, const MarkerSet
 // first of equals. With no such frame (or a marker set without limbs): the frame where the most
 // marker-set markers are present. Throws pgm::Error for a trial without frames.
 std::size_t least_flexion_frame(const MarkerTrial& trial, const MarkerSet& set);
+
+// `count` frames whose poses differ most (for --frames auto:N): farthest-point sampling over the
+// limbs' bends, starting from the least bent frame, among frames where every limb marker is
+// present; fewer when fewer frames qualify; evenly spaced frames when none does. In increasing
+// order. Throws pgm::Error for a trial without frames or a count of 0.
+std::vector<std::size_t> diverse_frames(const MarkerTrial& trial, const MarkerSet& set,
+                                        std::size_t count);
 
 }  // namespace registration
