@@ -59,7 +59,7 @@ void Registrar::refine(const MarkerFrame& frame, const BoneRotations* bones,
   const pgm::SpanningTree tree = pgm::minimum_spanning_tree(int(n), graph, std::max(root, 0));
 
   // Markers sit off the skin along the normal: candidates are the vertices moved out as far.
-  double scale = result.scale;  // searched again in the first round
+  double scale = result.scale;  // step 1's; the fitter searches around it every round
   const Eigen::MatrixX3d Q = P_ + (scale * options_.marker_offset) * N_;
   const auto q = [&](std::size_t k) -> Eigen::Vector3d { return Q.row(cand[k]); };
   const double sigma = options_.fit_sigma_frac * height_, delta = options_.fit_delta_frac * height_;
@@ -131,9 +131,9 @@ void Registrar::refine(const MarkerFrame& frame, const BoneRotations* bones,
   const std::vector<char> every(n_seg, 1);
 
   std::vector<Eigen::Vector3d> y(n);
-  std::vector<int> fits(n, 0);                 // segments whose map placed the marker, last round
-  std::vector<double> worst_rms(n, INFINITY);  // the worst fit among the marker's segments
-  std::vector<double> hold(n, 0.0);            // the firmest hold among the marker's segments
+  std::vector<int> fits(n, 0);            // segments whose map placed the marker, last round
+  std::vector<double> worst_rms(n, 0.0);  // the worst fit among the marker's segments
+  std::vector<double> hold(n, 0.0);       // the firmest hold among the marker's segments
   int rounds = 0;
   while (rounds < options_.max_fit_iterations) {
     std::vector<Eigen::Vector3d> x(n);
@@ -150,10 +150,11 @@ void Registrar::refine(const MarkerFrame& frame, const BoneRotations* bones,
     std::fill(worst_rms.begin(), worst_rms.end(), 0.0);
     std::fill(hold.begin(), hold.end(), 0.0);
     for (std::size_t g = 0; g < n_seg; ++g) {
-      for (int k : members[g]) {
-        worst_rms[std::size_t(k)] = std::max(worst_rms[std::size_t(k)], fit.rms[g]);
-        hold[std::size_t(k)] = std::max(hold[std::size_t(k)], fit.hold[g]);
-      }
+      if (std::isfinite(fit.rms[g]))  // a segment the fitter could not try says nothing
+        for (int k : members[g]) {
+          worst_rms[std::size_t(k)] = std::max(worst_rms[std::size_t(k)], fit.rms[g]);
+          hold[std::size_t(k)] = std::max(hold[std::size_t(k)], fit.hold[g]);
+        }
       if (!maps[g]) continue;
       for (int k : members[g]) {
         sum[std::size_t(k)] += (*maps[g])(z[std::size_t(k)], scale);

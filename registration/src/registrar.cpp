@@ -72,6 +72,7 @@ BoneRotations bone_rotations(const Skeleton& skeleton, const Pose& pose) {
   return out;
 }
 
+// What one frame's registration knows about each marker-set marker so far.
 struct Registrar::FrameState {
   std::vector<char> present;
   std::vector<Eigen::Vector3d> z;          // marker positions (frame, metres)

@@ -7,13 +7,11 @@
 // A segment's rotation is its skeleton bone's, turned into the frame by G (skeleton -> frame
 // axes, fitted on all segments at once), or else Kabsch on its markers' current candidates. Its
 // translation comes from ICP of all segments together: point to plane, so that a marker may slide
-// along the skin, with each joint marker (one a segment shares with its parent) pulled to one
-// template point by both maps, so that a forearm cannot slide along its axis on its own (a
-// segment that shares no marker with its parent may name markers whose mean is the joint: the
-// neck's C7 and CLAV for the head). The
-// scale (template length per frame length) is searched for the least misfit, as step 1's
-// estimate from rough priors is a few per cent off and a limb 0.8 m from the pelvis then lands
-// 20-40 mm wrong.
+// along the skin, with each joint (a marker a segment shares with its parent, or an estimated
+// joint centre, SegmentJoint) pulled to one template point by both maps, so that a forearm cannot
+// slide along its axis on its own. The scale (template length per frame length) is searched for
+// the least misfit, as step 1's estimate from rough priors is a few per cent off and a limb 0.8 m
+// from the pelvis then lands 20-40 mm wrong.
 
 #include <Eigen/Core>
 #include <optional>

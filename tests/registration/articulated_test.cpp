@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <iostream>
 
+#include "pgm/error.hpp"
 #include "registration/evaluate.hpp"
 #include "registration/fusion.hpp"
 #include "registration/registrar.hpp"
@@ -281,4 +282,19 @@ TEST(ArticulatedDemo, BeatsThePaperWithoutASkeleton) {
   const double theirs = median(run_demo_poses(1, paper, false));
   std::cout << "markers only: median " << ours << " mm (paper: " << theirs << " mm)\n";
   EXPECT_LT(ours, theirs);
+}
+
+TEST(ArticulatedDemo, NamesABoneTheSkeletonLacks) {
+  const auto& b = small_body();
+  const Registrar reg(b.mesh, vertices_of_groups(b.mesh, {}), MarkerSet::cmu41(),
+                      synth::rough_priors(b));
+  BoneRotations bones = bone_rotations(b.skeleton, forward_kinematics(b.skeleton, b.rest));
+  bones.erase("lradius");
+  try {
+    reg.run(synth::make_frame(b, b.rest), &bones);
+    ADD_FAILURE() << "no error";
+  } catch (const pgm::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lradius"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("left_forearm"), std::string::npos) << e.what();
+  }
 }
