@@ -2,6 +2,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 
@@ -107,7 +109,7 @@ Eigen::Vector3d SegmentFitter::best_placement(const SegmentMap& map, const std::
   std::vector<Eigen::Vector3d> rel;
   for (std::size_t a = 1; a < slots.size(); ++a)
     rel.push_back(map(z_[std::size_t(slots[a])], scale) - first);
-  constexpr double pull = 0.05;
+  constexpr double pull = 0.3;
   double best = INFINITY;
   Eigen::Vector3d best_shift = Eigen::Vector3d::Zero();
   for (Eigen::Index v = 0; v < surface_.rows(); ++v) {
@@ -122,6 +124,65 @@ Eigen::Vector3d SegmentFitter::best_placement(const SegmentMap& map, const std::
     }
   }
   return map.template_centre + best_shift;
+}
+
+// From the markers alone, the rotation R (template -> frame) of a segment turned about its joint
+// (at `pivot_t` on the template, `pivot_f` in the frame): a grid of turns from the parent's
+// rotation (60 axes, 15 to 165 degrees, and none), each scored by the markers' squared distances
+// to the surface, a pull towards their current points `x` (so that a forearm does not fold onto
+// the chest) and a small price on the turn; then ICP about the joint from the best.
+std::optional<Eigen::Matrix3d> SegmentFitter::rotation_about(
+    const Eigen::Vector3d& pivot_t, const Eigen::Vector3d& pivot_f, const std::vector<int>& slots,
+    const std::vector<Eigen::Vector3d>& x, const Eigen::Matrix3d& parent, double scale) const {
+  std::vector<Eigen::Vector3d> a, now;  // the markers about the joint, template lengths
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    const Eigen::Vector3d v = scale * (z_[std::size_t(slots[i])] - pivot_f);
+    if (v.norm() > 0.25 * options_.accept) {
+      a.push_back(v);
+      now.push_back(x[i]);
+    }
+  }
+  if (a.size() < 2) return std::nullopt;
+  constexpr double pull = 0.3;
+  const double price = 0.5 * options_.accept * options_.accept;  // per radian squared
+  const auto score = [&](const Eigen::Matrix3d& R, double angle) {
+    double sum = price * angle * angle;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const Eigen::Vector3d p = pivot_t + R.transpose() * a[i];
+      sum += (surface_.row(nearest_.nearest(p)).transpose() - p).squaredNorm() +
+             pull * pull * (p - now[i]).squaredNorm();
+    }
+    return sum;
+  };
+  Eigen::Matrix3d best = parent;
+  double best_score = score(parent, 0.0);
+  constexpr int axes = 60;
+  for (int i = 0; i < axes; ++i) {
+    const double zc = 1.0 - (2.0 * i + 1.0) / axes, r = std::sqrt(1.0 - zc * zc);
+    const double phi = i * M_PI * (3.0 - std::sqrt(5.0));  // a Fibonacci sphere
+    const Eigen::Vector3d axis(r * std::cos(phi), r * std::sin(phi), zc);
+    for (int deg = 15; deg < 180; deg += 15) {
+      const double angle = deg * M_PI / 180.0;
+      const Eigen::Matrix3d R = parent * Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+      const double s = score(R, angle);
+      if (s < best_score) best_score = s, best = R;
+    }
+  }
+  for (int it = 0; it < 10; ++it) {
+    // R^T a ~ b (b the targets about the pivot): R^T = V D U^T from sum a b^T = U S V^T.
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    for (const auto& v : a) {
+      const Eigen::Vector3d p = pivot_t + best.transpose() * v;
+      H += v * (surface_.row(nearest_.nearest(p)).transpose() - pivot_t).transpose();
+    }
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1.0;
+    const Eigen::Matrix3d next = (svd.matrixV() * D * svd.matrixU().transpose()).transpose();
+    if ((next - best).norm() < 1e-9) break;
+    best = next;
+  }
+  return best;
 }
 
 // Each segment's template points, centred and turned by its bone, against its frame points,
@@ -260,20 +321,10 @@ SegmentFitter::Fit SegmentFitter::fit(const std::vector<Eigen::Vector3d>& x, dou
       xs.push_back(x[std::size_t(k)]);
       zs.push_back(z_[std::size_t(k)]);
     }
-    std::optional<Eigen::Matrix3d> rot;
-    if (bones_[g]) {
-      if (act.G) rot = *act.G * *bones_[g];
-    } else if (!have_bones_) {
-      rot = fit_rotation(columns(xs), columns(zs));
-    }
-    if (!rot) continue;
-    SegmentMap map{*rot, mean_of(xs), mean_of(zs)};
-    // Where to start: a child turns about the joint markers it shares with its parent. With
-    // none, and the rotation known, a local fit from where the segment is now, or, when that
-    // does not fit (the paper's answer put it far off), the best place anywhere.
+    // Its joints with the parent, in the frame: shared markers, or else the joint point.
     const int parent = segments_[g].parent;
     const int pe = parent >= 0 ? entry_of[std::size_t(parent)] : -1;
-    std::vector<Eigen::Vector3d> at_frame;  // the joints with the parent, in the frame
+    std::vector<Eigen::Vector3d> at_frame;
     if (pe >= 0) {
       const auto& pm = members_[std::size_t(parent)];
       for (int k : slots)
@@ -288,6 +339,26 @@ SegmentFitter::Fit SegmentFitter::fit(const std::vector<Eigen::Vector3d>& x, dou
                               options_.joint_weight * joint_points_[g]->weight});
       }
     }
+    std::optional<Eigen::Matrix3d> rot;
+    if (bones_[g]) {
+      if (act.G) rot = *act.G * *bones_[g];
+    } else if (!have_bones_ && !at_frame.empty()) {
+      const Eigen::Vector3d pf = mean_of(at_frame);
+      rot = rotation_about(act.maps[std::size_t(pe)](pf, scale), pf, slots, xs,
+                           act.maps[std::size_t(pe)].rotation, scale);
+    } else if (!have_bones_) {
+      rot = fit_rotation(columns(xs), columns(zs));
+    }
+    if (!rot) {
+      act.joints.erase(std::remove_if(act.joints.begin(), act.joints.end(),
+                                      [&](const auto& j) { return j.child == act.seg.size(); }),
+                       act.joints.end());
+      continue;
+    }
+    SegmentMap map{*rot, mean_of(xs), mean_of(zs)};
+    // Where to start: a child turns about its joint with its parent. With none, and the
+    // rotation known, a local fit from where the segment is now, or, when that does not fit
+    // (the paper's answer put it far off), the best place anywhere.
     if (!at_frame.empty()) {
       map.frame_centre = mean_of(at_frame);
       map.template_centre = act.maps[std::size_t(pe)](map.frame_centre, scale);

@@ -5,7 +5,8 @@
 // candidates moved out by the marker offset.
 //
 // A segment's rotation is its skeleton bone's, turned into the frame by G (skeleton -> frame
-// axes, fitted on all segments at once), or else Kabsch on its markers' current candidates. Its
+// axes, fitted on all segments at once); from the markers alone, the best turn about its joint
+// with its parent, or Kabsch on its markers' current candidates where it has no joint. Its
 // translation comes from ICP of all segments together: point to plane, so that a marker may slide
 // along the skin, with each joint (a marker a segment shares with its parent, or an estimated
 // joint centre, SegmentJoint) pulled to one template point by both maps, so that a forearm cannot
@@ -90,6 +91,11 @@ class SegmentFitter {
   SegmentMap local_fit(SegmentMap map, const std::vector<int>& slots, double scale) const;
   Eigen::Vector3d best_placement(const SegmentMap& map, const std::vector<int>& slots,
                                  double scale) const;
+  std::optional<Eigen::Matrix3d> rotation_about(const Eigen::Vector3d& pivot_t,
+                                                const Eigen::Vector3d& pivot_f,
+                                                const std::vector<int>& slots,
+                                                const std::vector<Eigen::Vector3d>& x,
+                                                const Eigen::Matrix3d& parent, double scale) const;
   std::optional<Eigen::Matrix3d> fit_g(const std::vector<int>& segments,
                                        const std::vector<std::vector<Eigen::Vector3d>>& x) const;
   double joint_icp(Active& a, double scale) const;

@@ -141,14 +141,16 @@ TEST(SegmentFitter, JointsStopAForearmSlidingAlongItsAxis) {
 }
 
 TEST(SegmentFitter, WithoutBonesFitsRotationsFromTheMarkers) {
-  // No skeleton: each segment's rotation is Kabsch on its current points, here the truth.
+  // No skeleton: a segment with a joint turns about it (a search near its parent's rotation,
+  // pulled towards its current points, here the truth), one without by Kabsch on its points.
   const auto& b = small_body();
   const FitWorld w(b, b, "crouch", false);
   const std::vector<char> all(w.members.size(), 1);
   const auto fit = w.fitter(0.03).fit(w.truth, 1.0, all, false);
   // The crouch's pelvis is the least rigid segment (its front markers move with the thighs in
-  // the generator's skinning, by 20 mm), so it is left out.
-  EXPECT_LT(w.worst_error(fit, "pelvis"), 0.008);
+  // the generator's skinning, by 20 mm), so it is left out. The turn's last ICP steps go to the
+  // nearest vertices, about 15 mm apart on this body: hence 12 mm.
+  EXPECT_LT(w.worst_error(fit, "pelvis"), 0.012);
 }
 
 namespace {
