@@ -71,9 +71,7 @@ SegmentFitter::SegmentFitter(const Eigen::MatrixX3d& surface, const Eigen::Matri
       z_(z),
       bones_(bones),
       joint_points_(joint_points),
-      options_(options) {
-  for (const auto* b : bones_) have_bones_ = have_bones_ || b;
-}
+      options_(options) {}
 
 double SegmentFitter::rms(const SegmentMap& map, const std::vector<int>& slots,
                           double scale) const {
@@ -301,7 +299,7 @@ SegmentFitter::Fit SegmentFitter::fit(const std::vector<Eigen::Vector3d>& x, dou
                                       bool search_scale) const {
   const std::size_t n_seg = segments_.size();
   Active act;
-  if (have_bones_) {
+  {  // G, when there are bones (fit_g finds none otherwise)
     std::vector<int> segs;
     std::vector<std::vector<Eigen::Vector3d>> xs;
     for (std::size_t g = 0; g < n_seg; ++g) {
@@ -342,11 +340,11 @@ SegmentFitter::Fit SegmentFitter::fit(const std::vector<Eigen::Vector3d>& x, dou
     std::optional<Eigen::Matrix3d> rot;
     if (bones_[g]) {
       if (act.G) rot = *act.G * *bones_[g];
-    } else if (!have_bones_ && !at_frame.empty()) {
+    } else if (!at_frame.empty()) {  // no bone for it: from its markers
       const Eigen::Vector3d pf = mean_of(at_frame);
       rot = rotation_about(act.maps[std::size_t(pe)](pf, scale), pf, slots, xs,
                            act.maps[std::size_t(pe)].rotation, scale);
-    } else if (!have_bones_) {
+    } else {
       rot = fit_rotation(columns(xs), columns(zs));
     }
     if (!rot) {

@@ -110,7 +110,6 @@ class SegmentFitter {
   const std::vector<const Eigen::Matrix3d*>& bones_;
   const std::vector<std::optional<JointPoint>>& joint_points_;
   SegmentFitOptions options_;
-  bool have_bones_ = false;
 };
 
 }  // namespace registration::detail
