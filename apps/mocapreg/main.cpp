@@ -12,13 +12,14 @@
 #include "pgm/error.hpp"
 #include "register_command.hpp"
 #include "registration/file_info.hpp"
+#include "suite_command.hpp"
 
 namespace {
 
 // The options both `register` and `demo` take: the method and its tuning.
 void add_method_options(CLI::App* cmd, mocapreg::MethodArgs& m) {
   cmd->add_option("--method", m.method, "registration method")
-      ->check(CLI::IsMember({"paper", "articulated"}))
+      ->check(CLI::IsMember({"paper", "articulated", "bodyfit"}))
       ->capture_default_str();
   cmd->add_option("--marker-set", m.marker_set, "marker set JSON (default: built-in CMU41)");
   cmd->add_option("--delta-frac", m.delta_frac, "eq. 2 delta as a fraction of the mesh height")
@@ -100,6 +101,23 @@ int main(int argc, char** argv) {
   e->add_option("--mesh-units", eval.mesh_units, "mesh length unit")
       ->check(CLI::IsMember({"auto", "m", "dm", "cm", "mm"}));
 
+  mocapreg::SuiteArgs suite;
+  CLI::App* s = app.add_subcommand(
+      "suite", "evaluate on subjects the project did not make (MakeHuman shapes, CMU trials)");
+  s->add_option("--data", suite.data, "the shared data folder")->capture_default_str();
+  s->add_option("--half", suite.half, "dev (to tune on) or test (to report)")
+      ->check(CLI::IsMember({"dev", "test"}))
+      ->capture_default_str();
+  s->add_option("--trial-frames", suite.trial_frames,
+                "frames of each fused walking trial (0: none)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  s->add_flag("--real,!--no-real", suite.real, "also the real CMU trials");
+  s->add_flag("--compare,!--no-compare", suite.compare, "also the paper's method");
+  s->add_flag("--per-case", suite.per_case, "a row per case");
+  add_method_options(s, suite.method);
+  s->add_flag("-q,--quiet", suite.quiet, "no progress on standard error");
+
   std::string info_file, info_asf;
   CLI::App* i = app.add_subcommand("info", "summarise a C3D, TRC, CSV, ASF, AMC or mesh file");
   i->add_option("file", info_file, "the file")->required();
@@ -116,6 +134,7 @@ int main(int argc, char** argv) {
     if (*r) return mocapreg::run_register(reg);
     if (*d) return mocapreg::run_demo(demo);
     if (*e) return mocapreg::run_evaluate(eval);
+    if (*s) return mocapreg::run_suite(suite);
     if (*i) {
       std::cout << registration::describe_file(info_file, info_asf);
       return 0;

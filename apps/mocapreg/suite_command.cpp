@@ -1,0 +1,135 @@
+#include "suite_command.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "pgm/error.hpp"
+#include "registration/evaluate.hpp"
+#include "registration/subjects.hpp"
+#include "report.hpp"
+
+namespace mocapreg {
+
+using namespace registration;
+
+namespace {
+
+struct Pooled {
+  std::vector<double> errors, confidence;
+  double seconds = 0.0;
+  std::size_t frames = 0;
+  void add(const CaseErrors& c) {
+    errors.insert(errors.end(), c.errors_mm.begin(), c.errors_mm.end());
+    confidence.insert(confidence.end(), c.confidence.begin(), c.confidence.end());
+    seconds += c.seconds;
+    ++frames;
+  }
+};
+
+double auc(const Pooled& p) {
+  if (p.confidence.empty() || p.confidence.front() < 0.0) return NAN;
+  std::vector<double> score;
+  std::vector<bool> bad;
+  for (std::size_t k = 0; k < p.errors.size(); ++k) {
+    score.push_back(1.0 - p.confidence[k]);
+    bad.push_back(p.errors[k] > 30.0);
+  }
+  return roc_auc(score, bad);
+}
+
+void header() {
+  std::printf("%-30s %-12s %7s %9s %7s %7s %8s %8s %6s\n", "case", "method", "markers", "median_mm",
+              "<=20mm", "<=50mm", "max_mm", "s/frame", "AUC30");
+}
+
+void row(const std::string& label, const std::string& method, const Pooled& p) {
+  const ErrorSummary s = summarise(p.errors);
+  std::printf("%-30s %-12s %7zu %9.1f %6.0f%% %6.0f%% %8.1f %8.2f %6.2f\n", label.c_str(),
+              method.c_str(), s.count, s.median_mm, 100.0 * s.within_20mm, 100.0 * s.within_50mm,
+              s.max_mm, p.frames ? p.seconds / double(p.frames) : 0.0, auc(p));
+}
+
+void run_method(const BaseBody& base, const SuiteArgs& args, const std::string& method) {
+  MethodArgs m = args.method;
+  m.method = method;
+  SuiteOptions o;
+  o.half = args.half == "dev" ? Half::Development : Half::Test;
+  o.registration = registration_options(m);
+  o.trial_frames = args.trial_frames;
+  if (!args.quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+  const SuiteReport report = run_subject_suite(base, o);
+  Pooled own, shaped, trials;
+  own.add(report.own_rest);
+  for (const auto& c : report.shaped) shaped.add(c);
+  for (const auto& c : report.trials) trials.add(c);
+  row("own rest pose", method, own);
+  const auto print_errors = [](const CaseErrors& c) {
+    std::string line = "    errors:";
+    for (std::size_t k = 0; k < c.markers.size(); ++k)
+      line += " " + c.markers[k] + "=" + std::to_string(int(std::lround(c.errors_mm[k])));
+    std::puts(line.c_str());
+  };
+  if (args.per_case) print_errors(report.own_rest);
+  row("shaped, frame by frame", method, shaped);
+  if (!report.trials.empty()) row("shaped, walking trial fused", method, trials);
+  if (args.per_case)
+    for (const auto& c : report.shaped) {
+      Pooled one;
+      one.add(c);
+      row("  " + c.name.substr(c.name.find('/') + 1), method, one);
+      print_errors(c);
+    }
+  if (!args.real) return;
+  Pooled first, chosen;
+  std::vector<double> spread;
+  double worst_within = 1.0;
+  std::size_t trusted = 0, trusted_in = 0;
+  for (const auto& t : run_real_trials(base, args.data, o)) {
+    first.add(t.first);
+    chosen.add(t.chosen);
+    spread.insert(spread.end(), t.spread_mm.begin(), t.spread_mm.end());
+    for (const CaseErrors* c : {&t.first, &t.chosen}) {
+      worst_within = std::min(worst_within, summarise(c->errors_mm).within_50mm);
+      for (std::size_t k = 0; k < c->errors_mm.size(); ++k)
+        if (c->confidence[k] >= kTrustedConfidence) {
+          ++trusted;
+          trusted_in += c->errors_mm[k] <= 50.0;
+        }
+    }
+    if (args.per_case) {
+      Pooled one;
+      one.add(t.chosen);
+      row("  " + t.chosen.name, method, one);
+      print_errors(t.chosen);
+    }
+  }
+  row("real trials, frame 0", method, first);
+  row("real trials, least flexion", method, chosen);
+  std::sort(spread.begin(), spread.end());
+  std::printf(
+      "%-30s %-12s worst trial %.0f%% within 50 mm; median spread over 10 frames %.1f mm;"
+      " %zu trusted, %.0f%% of them within 50 mm\n",
+      "real trials", method.c_str(), 100.0 * worst_within,
+      spread.empty() ? 0.0 : spread[spread.size() / 2], trusted,
+      trusted ? 100.0 * double(trusted_in) / double(trusted) : 0.0);
+}
+
+}  // namespace
+
+int run_suite(const SuiteArgs& args) {
+  if (args.half != "dev" && args.half != "test")
+    throw pgm::Error("--half must be dev or test, not '" + args.half + "'");
+  const BaseBody base = load_base_body(args.data);
+  std::printf(
+      "subjects the project did not make, %s half, onto %s/mesh/base.obj (errors in mm on "
+      "it; real trials against the landmarks)\n",
+      args.half.c_str(), args.data.c_str());
+  header();
+  run_method(base, args, args.method.method);
+  if (args.compare && args.method.method != "paper") run_method(base, args, "paper");
+  return 0;
+}
+
+}  // namespace mocapreg

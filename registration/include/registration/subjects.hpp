@@ -1,0 +1,129 @@
+#pragma once
+// An evaluation on subjects the project did not make: MakeHuman's base.obj shaped by its targets
+// and posed by its own rig (makehuman.hpp), markers put on anatomical landmark vertices, and the
+// real CMU trials. Everything is registered onto the unshaped base.obj, where the truth of a
+// marker is its landmark vertex.
+//
+// Cases come in two halves: parameters of the method are chosen on the development half only;
+// the test half (other subjects, other poses, other random draws) is what is reported.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "registration/makehuman.hpp"
+#include "registration/markers.hpp"
+#include "registration/mesh.hpp"
+#include "registration/registrar.hpp"
+
+namespace registration {
+
+// The CMU 41 markers' landmark vertices on base.obj, found by rules on its surface and
+// MakeHuman's joints (the anatomy of each is written next to its rule in landmarks.cpp, after
+// CMU's marker guide). `body`: the candidate vertices (group "body").
+struct Landmark {
+  std::string marker;
+  int vertex = -1;
+  std::string anatomy;
+};
+std::vector<Landmark> cmu41_landmarks(const Eigen::MatrixX3d& V, const std::vector<int>& body,
+                                      const MakeHumanRig& rig);
+
+// The shared data the evaluation reads: base.obj (decimetres), its body group, MakeHuman's rig
+// and targets, the landmarks. Throws pgm::Error naming a missing file.
+struct BaseBody {
+  TriMesh mesh;           // all of base.obj, metres
+  std::vector<int> body;  // vertices of group "body"
+  TriMesh body_faces;     // base.obj's vertices with only the body's faces (for skin normals)
+  MakeHumanRig rig;
+  std::map<std::string, ShapeTarget> targets;  // by file stem
+  std::vector<Landmark> landmarks;
+  std::map<std::string, int> landmark_vertices() const;
+};
+BaseBody load_base_body(const std::filesystem::path& data_dir);  // the ../shared/data folder
+
+enum class Half { Development, Test };
+const char* to_string(Half half);  // "dev", "test"
+
+// One subject: a combination of targets.
+struct SubjectSpec {
+  std::string name;
+  std::vector<std::pair<std::string, double>> targets;  // target file stem, weight
+};
+struct PoseSpec {
+  std::string name;
+  BodyPose pose;
+};
+// The subjects and poses of a half (they share none with the other half).
+std::vector<SubjectSpec> subjects(Half half);
+std::vector<PoseSpec> poses(Half half);
+
+// How markers are put on a posed subject.
+struct MarkerPlacement {
+  double offset_min = 0.008, offset_max = 0.014;  // metres off the skin along the normal
+  double noise = 0.002;                           // metres, per coordinate (Gaussian)
+  int max_missing = 2;                            // up to this many markers dropped per frame
+  unsigned seed = 1;
+};
+
+// A frame of markers on V (posed vertices, full numbering) at the landmarks, in a Z-up lab frame
+// (millimetre-free: metres) with a random yaw and translation and the labels in random order;
+// truth: marker -> template vertex. Offsets are drawn per marker from `rng_seed` only, so the
+// frames of one subject share them.
+struct SubjectFrame {
+  MarkerFrame frame;
+  std::map<std::string, int> truth;
+};
+SubjectFrame place_markers(const Eigen::MatrixX3d& V, const TriMesh& topology,
+                           const std::vector<Landmark>& landmarks, const MarkerPlacement& placement,
+                           unsigned frame_seed);
+
+// Rough step-1 priors as a person clicks them: for each named marker, a body vertex 10-30 mm
+// from its landmark (deterministic in `seed`).
+std::map<std::string, int> rough_priors(const BaseBody& base, const std::vector<std::string>& names,
+                                        unsigned seed);
+// CLAV STRN C7 T10 LFWT RFWT LSHO RSHO LFHD LKNE RKNE.
+const std::vector<std::string>& suite_prior_markers();
+
+// A walking cycle sampled at phase k / n (a pose of neither half's list).
+BodyPose walking_pose(int k, int n);
+
+// The suite: per case, the registration's errors against the truth (mm on base.obj).
+struct SuiteOptions {
+  Half half = Half::Test;
+  RegistrationOptions registration;
+  int trial_frames = 10;  // frames of the fused walking trial per subject (0: none)
+  std::function<void(const std::string&)> progress;
+};
+struct CaseErrors {
+  std::string name;                  // e.g. "shaped/dev-male/walk"
+  std::vector<std::string> markers;  // placed markers with a truth
+  std::vector<double> errors_mm;     // their errors
+  std::vector<double> confidence;    // the same markers' confidences (-1: none)
+  std::size_t missing = 0;           // markers the truth names that were not placed
+  double seconds = 0.0;
+};
+struct SuiteReport {
+  std::vector<CaseErrors> shaped;  // one per subject and pose, frame by frame
+  std::vector<CaseErrors> trials;  // one per subject: trial_frames walking frames, fused
+  CaseErrors own_rest;             // base.obj itself in its rest pose
+};
+SuiteReport run_subject_suite(const BaseBody& base, const SuiteOptions& options);
+
+// The shared CMU trials (data_dir/mocap/*.c3d) onto base.obj from rough priors: errors against
+// the landmarks (the subject is another person, so a few cm is the landmark's own uncertainty),
+// and the spread of each marker's vertex over frames spread evenly through the trial.
+struct RealTrialReport {
+  std::string trial;         // file name
+  CaseErrors first, chosen;  // frame 0, and the least-flexion frame
+  std::size_t chosen_frame = 0;
+  std::vector<double> spread_mm;  // per marker: median distance to its medoid vertex
+};
+std::vector<RealTrialReport> run_real_trials(const BaseBody& base,
+                                             const std::filesystem::path& data_dir,
+                                             const SuiteOptions& options);
+
+}  // namespace registration
