@@ -46,7 +46,8 @@ const Eigen::Matrix3d& bone_rotation(const BoneRotations& bones, const std::stri
 Method method_from_string(const std::string& name) {
   if (name == "paper") return Method::Paper;
   if (name == "articulated") return Method::Articulated;
-  throw pgm::Error("unknown method \"" + name + "\" (known: paper, articulated)");
+  if (name == "bodyfit") return Method::BodyFit;
+  throw pgm::Error("unknown method \"" + name + "\" (known: paper, articulated, bodyfit)");
 }
 
 const char* to_string(Method method) {
@@ -55,6 +56,8 @@ const char* to_string(Method method) {
       return "paper";
     case Method::Articulated:
       return "articulated";
+    case Method::BodyFit:
+      return "bodyfit";
   }
   return "?";
 }
@@ -216,6 +219,7 @@ Registration Registrar::run(const MarkerFrame& frame, const BoneRotations* bones
   const auto t_start = Clock::now();
   Registration r = run_paper(frame, bones);
   if (options_.method == Method::Articulated) refine(frame, bones, r);
+  if (options_.method == Method::BodyFit) fit_subject(frame, r);
   r.method = options_.method;
   r.seconds = seconds_since(t_start);
   return r;

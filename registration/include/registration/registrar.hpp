@@ -27,7 +27,8 @@ namespace registration {
 
 enum class Method {
   Paper,        // section 3 exactly as the seed paper describes it
-  Articulated,  // the default: the paper's answer refined by an articulated fit (below)
+  Articulated,  // the paper's answer refined by an articulated fit (below)
+  BodyFit,      // the paper's answer, then the template's segments fitted as one body
 };
 // "paper", "articulated"; throws pgm::Error otherwise.
 Method method_from_string(const std::string& name);
@@ -137,7 +138,8 @@ class Registrar {
   struct FrameState;
   Registration run_paper(const MarkerFrame& frame, const BoneRotations* bones) const;
   void refine(const MarkerFrame& frame, const BoneRotations* bones,
-              Registration& result) const;  // articulated_fit.cpp
+              Registration& result) const;                                 // articulated_fit.cpp
+  void fit_subject(const MarkerFrame& frame, Registration& result) const;  // bodyfit/
   Eigen::Vector3d estimate_prior(FrameState& st, int marker) const;
   Eigen::Matrix3d part_rotation(FrameState& st, int part) const;
 

@@ -1,0 +1,425 @@
+#include "body_model.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
+namespace registration::detail {
+namespace {
+
+using Vec = Eigen::Vector3d;
+using Mat = Eigen::Matrix3d;
+
+Mat skew(const Vec& v) {
+  Mat m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+Vec log_rotation(const Mat& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+Mat exp_rotation(const Vec& w) {
+  const double angle = w.norm();
+  return angle > 0.0 ? Mat(Eigen::AngleAxisd(angle, w / angle)) : Mat::Identity();
+}
+
+// The rotation R minimising sum |R a_i - b_i|^2 (centred point sets); identity when degenerate.
+Mat rotation_fit(const std::vector<Vec>& a, const std::vector<Vec>& b) {
+  Mat H = Mat::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) H += b[i] * a[i].transpose();
+  const Eigen::JacobiSVD<Mat> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat D = Mat::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1.0;
+  return svd.matrixU() * D * svd.matrixV().transpose();
+}
+
+class Fitter {
+ public:
+  Fitter(const BodyFitInput& in, const BodyFitOptions& o) : in_(in), o_(o) {
+    const std::size_t n_seg = in.segments->size();
+    maps_.resize(n_seg);
+    parent_joints_.resize(n_seg);
+    for (std::size_t j = 0; j < in.joints.size(); ++j)
+      parent_joints_[std::size_t(in.joints[j].segment)].push_back(j);
+    offset_ = o.marker_offset;
+  }
+
+  BodyFit run() {
+    if (!nested_) start();
+    int it = 0;
+    for (; it < o_.iterations; ++it)
+      if (!step()) break;
+    return finish(it);
+  }
+
+ private:
+  const Eigen::MatrixX3d& P() const { return *in_.surface; }
+  const Eigen::MatrixX3d& N() const { return *in_.normals; }
+  Vec q(int row) const { return P().row(row).transpose() + offset_ * N().row(row).transpose(); }
+  Vec nearest_q(const Vec& x) const { return q(in_.nearest->nearest(x)); }
+
+  // The active joints to a segment's parent (parent active too).
+  std::vector<const FitJoint*> joints_of(std::size_t g) const {
+    std::vector<const FitJoint*> out;
+    for (std::size_t j : parent_joints_[g])
+      if (maps_[std::size_t(in_.joints[j].parent)]) out.push_back(&in_.joints[j]);
+    return out;
+  }
+
+  // The whole frame first as one body: aligned to the trusted starts (the prior markers'
+  // answers), then the trunk's markers (the root segment and its children without a joint, the
+  // chest) fitted to the skin as one similarity. Every segment starts from it, in the template's
+  // own pose.
+  void start() {
+    const std::vector<int> trunk = trunk_slots();
+    std::vector<Vec> zs, xs;
+    for (int k : trunk)
+      if (in_.trusted_start[std::size_t(k)] && in_.start[std::size_t(k)] >= 0) {
+        zs.push_back(in_.z[std::size_t(k)]);
+        xs.push_back(q(in_.start[std::size_t(k)]));
+      }
+    SegmentSimilarity whole;
+    whole.log_scale = std::log(in_.scale);
+    if (zs.size() >= 3) {
+      // Rotation and scale from the trunk's prior markers alone: a bent knee says nothing of
+      // the body's size.
+      Vec zc = Vec::Zero(), xc = Vec::Zero();
+      for (std::size_t i = 0; i < zs.size(); ++i) zc += zs[i], xc += xs[i];
+      zc /= double(zs.size());
+      xc /= double(xs.size());
+      std::vector<Vec> a, b;
+      double za = 0.0, xb = 0.0;
+      for (std::size_t i = 0; i < zs.size(); ++i) {
+        a.push_back(zs[i] - zc), b.push_back(xs[i] - xc);
+        za += a.back().squaredNorm(), xb += b.back().squaredNorm();
+      }
+      whole.rotation = rotation_fit(a, b);
+      if (za > 0.0 && xb > 0.0) whole.log_scale = 0.5 * std::log(xb / za);
+      whole.frame_centre = zc;
+      whole.template_centre = xc;
+    }
+    start_log_scale_ = whole.log_scale;
+    if (!nested_) whole = fit_alone(whole, trunk);
+    // The trunk's segments (no joint with a parent) first, fitted together; then each limb and
+    // the head from its parent's fit, in tree order.
+    for (std::size_t g = 0; g < maps_.size(); ++g)
+      if (parent_joints_[g].empty()) start_segment(g, whole);
+    for (int it = 0; it < o_.iterations; ++it)
+      if (!step()) break;
+    for (std::size_t g = 0; g < maps_.size(); ++g)
+      if (!parent_joints_[g].empty()) start_segment(g, whole);
+  }
+
+  // The trunk: the markers of the root segment and of its children that have no joint with it
+  // (the chest on the pelvis).
+  std::vector<int> trunk_slots() const {
+    std::vector<int> trunk;
+    for (std::size_t g = 0; g < maps_.size(); ++g) {
+      const int p = (*in_.segments)[g].parent;
+      const bool root = p < 0, joined = !parent_joints_[g].empty();
+      if (root || (p >= 0 && (*in_.segments)[std::size_t(p)].parent < 0 && !joined))
+        for (int k : in_.members[g])
+          if (std::find(trunk.begin(), trunk.end(), k) == trunk.end()) trunk.push_back(k);
+    }
+    return trunk;
+  }
+
+  // Some markers as one segment, fitted alone by this same solver from `from`.
+  SegmentSimilarity fit_alone(const SegmentSimilarity& from, const std::vector<int>& slots) const {
+    if (slots.size() < 4) return from;
+    const std::vector<SegmentDef> one{SegmentDef{"alone", {}, "", -1, std::nullopt}};
+    BodyFitInput sub = in_;
+    sub.segments = &one;
+    sub.members = {slots};
+    sub.joints.clear();
+    Fitter f(sub, o_);
+    f.nested_ = true;
+    f.start_log_scale_ = start_log_scale_;
+    f.offset_ = offset_;
+    f.maps_[0] = from;
+    for (int it = 0; it < o_.iterations; ++it)
+      if (!f.step()) break;
+    return *f.maps_[0];
+  }
+
+  void start_segment(std::size_t g, const SegmentSimilarity& whole) {
+    const auto& slots = in_.members[g];
+    const auto joints = joints_of(g);
+    if (slots.size() + joints.size() < 2 || slots.empty()) return;
+    const int parent = (*in_.segments)[g].parent;
+    if (joints.empty()) {  // from the whole body's pose (or its parent's), fitted alone
+      SegmentSimilarity m = whole;
+      if (parent >= 0 && maps_[std::size_t(parent)]) m = *maps_[std::size_t(parent)];
+      m = slide_onto_surface(m, slots);
+      // Only a segment with many markers (the chest, which bends on the pelvis) is held firmly
+      // enough to fit alone.
+      maps_[g] = parent >= 0 && slots.size() >= 5 ? fit_alone(m, slots) : m;
+      return;
+    }
+    // A child turns about its joint: the best of a grid of turns from its parent's rotation.
+    Vec pivot = Vec::Zero();
+    for (const FitJoint* j : joints) pivot += j->point / double(joints.size());
+    const SegmentSimilarity& pm = *maps_[std::size_t(parent)];
+    SegmentSimilarity m = pm;
+    m.frame_centre = pivot;
+    m.template_centre = pm(pivot);
+    maps_[g] = worst_residual(m, slots) > o_.turn_search_above ? best_turn(m, slots) : m;
+  }
+
+  // Moves a map by the mean gap between its markers and their nearest surface points.
+  SegmentSimilarity slide_onto_surface(SegmentSimilarity m, const std::vector<int>& slots) const {
+    for (int it = 0; it < 20; ++it) {
+      Vec step = Vec::Zero();
+      for (int k : slots) {
+        const Vec x = m(in_.z[std::size_t(k)]);
+        step += nearest_q(x) - x;
+      }
+      step /= double(slots.size());
+      m.template_centre += step;
+      if (step.norm() < 1e-6) break;
+    }
+    return m;
+  }
+
+  double worst_residual(const SegmentSimilarity& m, const std::vector<int>& slots) const {
+    double worst = 0.0;
+    for (int k : slots) {
+      const Vec x = m(in_.z[std::size_t(k)]);
+      worst = std::max(worst, (nearest_q(x) - x).norm());
+    }
+    return worst;
+  }
+
+  // A turn's score: the markers' squared distances to the surface (capped), a pull towards the
+  // paper's answers (so that of the places along a limb that fit alike the nearest wins) and a
+  // price on the turn (so that a limb the markers do not turn stays as the template has it).
+  double turn_score(const SegmentSimilarity& m, const std::vector<int>& slots, double angle) const {
+    const double cap = 9.0 * o_.robust_scale * o_.robust_scale;
+    double s = std::pow(o_.turn_price * angle, 2);
+    for (int k : slots) {
+      const Vec x = m(in_.z[std::size_t(k)]);
+      s += std::min((nearest_q(x) - x).squaredNorm(), cap);
+      if (in_.start[std::size_t(k)] >= 0)
+        s += std::min(std::pow(o_.start_pull, 2) * (x - q(in_.start[std::size_t(k)])).squaredNorm(),
+                      cap);
+    }
+    return s;
+  }
+
+  SegmentSimilarity best_turn(const SegmentSimilarity& from, const std::vector<int>& slots) const {
+    SegmentSimilarity best = from;
+    double best_score = turn_score(from, slots, 0.0);
+    constexpr int axes = 60;
+    for (int i = 0; i < axes; ++i) {
+      const double zc = 1.0 - (2.0 * i + 1.0) / axes, r = std::sqrt(1.0 - zc * zc);
+      const double phi = i * M_PI * (3.0 - std::sqrt(5.0));  // a Fibonacci sphere
+      const Vec axis(r * std::cos(phi), r * std::sin(phi), zc);
+      for (int deg = 15; deg < 180; deg += 15) {
+        SegmentSimilarity m = from;
+        const double angle = deg * M_PI / 180.0;
+        m.rotation = Mat(Eigen::AngleAxisd(angle, axis)) * from.rotation;
+        const double s = turn_score(m, slots, angle);
+        if (s < best_score) best_score = s, best = m;
+      }
+    }
+    return best;
+  }
+
+  // The segment's axis on the template: from its joint with the parent to its markers' centre
+  // (zero without a joint).
+  Vec axis(std::size_t seg) const {
+    const auto joints = joints_of(seg);
+    if (joints.empty() || in_.members[seg].empty()) return Vec::Zero();
+    const SegmentSimilarity& m = *maps_[seg];
+    Vec centre = Vec::Zero(), pivot = Vec::Zero();
+    for (int k : in_.members[seg])
+      centre += m(in_.z[std::size_t(k)]) / double(in_.members[seg].size());
+    for (const FitJoint* j : joints) pivot += m(j->point) / double(joints.size());
+    const Vec d = centre - pivot;
+    return d.norm() > 1e-6 ? Vec(d.normalized()) : Vec::Zero();
+  }
+
+  // Unknowns: per active segment (turn w, shift d, log-scale), then the offset.
+  struct Layout {
+    std::vector<int> entry;  // per segment: first unknown, or -1
+    Eigen::Index size = 0;
+  };
+  Layout layout() const {
+    Layout l;
+    l.entry.assign(maps_.size(), -1);
+    for (std::size_t g = 0; g < maps_.size(); ++g)
+      if (maps_[g]) l.entry[g] = int(l.size), l.size += 7;
+    ++l.size;  // the offset
+    return l;
+  }
+
+  // d x / d unknowns of the segment's map at z: [-[u]x, I, u] with u = x - template centre.
+  Eigen::Matrix<double, 3, 7> point_jacobian(const SegmentSimilarity& m, const Vec& z) const {
+    const Vec u = m(z) - m.template_centre;
+    Eigen::Matrix<double, 3, 7> J;
+    J.block<3, 3>(0, 0) = -skew(u);
+    J.block<3, 3>(0, 3) = Mat::Identity();
+    J.col(6) = u;
+    return J;
+  }
+
+  // One Gauss-Newton step (correspondences renewed); false once it no longer moves.
+  bool step() {
+    const Layout l = layout();
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(l.size, l.size);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(l.size);
+    const Eigen::Index off = l.size - 1;
+    const auto add = [&](const Eigen::MatrixXd& J, const std::vector<Eigen::Index>& cols,
+                         const Eigen::VectorXd& r, double w) {
+      for (std::size_t a = 0; a < cols.size(); ++a) {
+        g(cols[a]) += w * J.col(Eigen::Index(a)).dot(r);
+        for (std::size_t b = 0; b < cols.size(); ++b)
+          H(cols[a], cols[b]) += w * J.col(Eigen::Index(a)).dot(J.col(Eigen::Index(b)));
+      }
+    };
+    const auto segment_cols = [&](std::size_t seg) {
+      std::vector<Eigen::Index> c;
+      for (int i = 0; i < 7; ++i) c.push_back(l.entry[seg] + i);
+      return c;
+    };
+    for (std::size_t seg = 0; seg < maps_.size(); ++seg) {
+      if (!maps_[seg]) continue;
+      const SegmentSimilarity& m = *maps_[seg];
+      std::vector<Eigen::Index> cols = segment_cols(seg);
+      cols.push_back(off);
+      for (int k : in_.members[seg]) {
+        const Vec z = in_.z[std::size_t(k)], x = m(z);
+        const int row = in_.nearest->nearest(x);
+        const Vec n = N().row(row).transpose(), target = q(row);
+        const Eigen::Matrix<double, 3, 7> Jp = point_jacobian(m, z);
+        // Point to plane, robustly weighted.
+        const double r = n.dot(x - target);
+        const double w = 1.0 / (1.0 + std::pow(r / o_.robust_scale, 2));
+        Eigen::MatrixXd J(1, 8);
+        J.block<1, 7>(0, 0) = n.transpose() * Jp;
+        J(0, 7) = -1.0;
+        add(J, cols, Eigen::VectorXd::Constant(1, r), w);
+        // A small point-to-point share keeps a flat patch from drifting.
+        Eigen::MatrixXd J3(3, 8);
+        J3.block<3, 7>(0, 0) = Jp;
+        J3.col(7) = -n;
+        add(J3, cols, x - target, w * o_.point_share);
+        // The prior markers' answers hold the body from sliding along the skin as a whole.
+        if (in_.trusted_start[std::size_t(k)] && in_.start[std::size_t(k)] >= 0) {
+          const Vec a = q(in_.start[std::size_t(k)]);
+          const double wa =
+              1.0 / (1.0 + ((x - a).squaredNorm() / std::pow(2 * o_.robust_scale, 2)));
+          add(J3, cols, x - a, wa * o_.prior_pull * o_.prior_pull);
+        }
+      }
+      const int parent = (*in_.segments)[seg].parent;
+      if (parent < 0 || !maps_[std::size_t(parent)]) {
+        // A root's scale stays near the start's (step 1's estimate from the priors).
+        Eigen::MatrixXd J = Eigen::MatrixXd::Zero(1, 8);
+        J(0, 6) = o_.root_scale_weight;
+        add(J, cols,
+            Eigen::VectorXd::Constant(1, o_.root_scale_weight * (m.log_scale - start_log_scale_)),
+            1.0);
+        continue;
+      }
+      const SegmentSimilarity& pm = *maps_[std::size_t(parent)];
+      std::vector<Eigen::Index> both = segment_cols(seg);
+      for (Eigen::Index c : segment_cols(std::size_t(parent))) both.push_back(c);
+      for (const FitJoint* j : joints_of(seg)) {
+        Eigen::MatrixXd J(3, 14);
+        J.leftCols(7) = point_jacobian(m, j->point);
+        J.rightCols(7) = -point_jacobian(pm, j->point);
+        add(J, both, m(j->point) - pm(j->point), o_.joint_weight * j->weight);
+      }
+      // Pose prior on the turn against the parent, and proportions against its scale.
+      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(4, 14);
+      J.block<3, 3>(0, 0) = Mat::Identity();
+      J.block<3, 3>(0, 7) = -Mat::Identity();
+      J(3, 6) = 1.0;
+      J(3, 13) = -1.0;
+      // The turn about the segment's own axis (which its few markers hardly fix) is held more
+      // firmly than a bend.
+      const Vec a = axis(seg);
+      const Mat W = o_.pose_weight * Mat::Identity() +
+                    (o_.twist_weight - o_.pose_weight) * (a * a.transpose());
+      Eigen::VectorXd r(4);
+      r.head<3>() = W * log_rotation(m.rotation * pm.rotation.transpose());
+      r(3) = o_.scale_weight * (m.log_scale - pm.log_scale);
+      J.topRows(3) = W * J.topRows(3);
+      J.row(3) *= o_.scale_weight;
+      add(J, both, r, 1.0);
+    }
+    H(off, off) += o_.offset_weight * o_.offset_weight;
+    g(off) += o_.offset_weight * o_.offset_weight * (offset_ - o_.marker_offset);
+    H.diagonal().array() += 1e-6;  // Levenberg: what nothing pins stays in place
+    const Eigen::VectorXd delta = -H.ldlt().solve(g);
+    if (!delta.allFinite()) return false;
+    for (std::size_t seg = 0; seg < maps_.size(); ++seg) {
+      if (!maps_[seg]) continue;
+      SegmentSimilarity& m = *maps_[seg];
+      const auto e = Eigen::Index(l.entry[seg]);
+      // A trust region: a step turns at most 0.2 rad and scales by at most 3%.
+      Vec w = delta.segment<3>(e);
+      if (w.norm() > 0.2) w *= 0.2 / w.norm();
+      m.rotation = exp_rotation(w) * m.rotation;
+      m.template_centre += delta.segment<3>(e + 3);
+      m.log_scale += std::clamp(delta(e + 6), -0.03, 0.03);
+    }
+    offset_ = std::clamp(offset_ + delta(off), 0.0, 0.05);
+    return delta.lpNorm<Eigen::Infinity>() > 1e-7;
+  }
+
+  BodyFit finish(int iterations) const {
+    BodyFit out;
+    out.iterations = iterations;
+    out.offset = offset_;
+    out.maps = maps_;
+    const std::size_t n = in_.z.size();
+    std::vector<Vec> sum(n, Vec::Zero());
+    std::vector<int> count(n, 0);
+    out.residual.assign(n, 0.0);
+    out.joint_gap.assign(n, 0.0);
+    for (std::size_t seg = 0; seg < maps_.size(); ++seg) {
+      if (!maps_[seg]) continue;
+      double gap = 0.0;
+      for (const FitJoint* j : joints_of(seg))
+        gap = std::max(
+            gap, ((*maps_[seg])(j->point) - (*maps_[std::size_t(j->parent)])(j->point)).norm());
+      for (int k : in_.members[seg]) {
+        const Vec x = (*maps_[seg])(in_.z[std::size_t(k)]);
+        const int row = in_.nearest->nearest(x);
+        const double r = std::abs(N().row(row).dot(x - q(row)));
+        sum[std::size_t(k)] += x;
+        ++count[std::size_t(k)];
+        out.residual[std::size_t(k)] = std::max(out.residual[std::size_t(k)], r);
+        out.joint_gap[std::size_t(k)] = std::max(out.joint_gap[std::size_t(k)], gap);
+      }
+    }
+    out.y.resize(n);
+    for (std::size_t k = 0; k < n; ++k)
+      out.y[k] = count[k] ? Vec(sum[k] / count[k])
+                          : Vec(in_.start[k] >= 0 ? q(in_.start[k]) : Vec::Zero());
+    return out;
+  }
+
+  const BodyFitInput& in_;
+  const BodyFitOptions& o_;
+  std::vector<std::optional<SegmentSimilarity>> maps_;
+  std::vector<std::vector<std::size_t>> parent_joints_;
+  double offset_ = 0.0;
+  bool nested_ = false;  // fitting the trunk alone
+  double start_log_scale_ = 0.0;
+};
+
+}  // namespace
+
+BodyFit fit_body(const BodyFitInput& in, const BodyFitOptions& options) {
+  return Fitter(in, options).run();
+}
+
+}  // namespace registration::detail

@@ -1,0 +1,152 @@
+// The evaluation on subjects the project did not make (subjects.hpp) and the body-fit method on
+// it: MakeHuman's base.obj, its rig and targets, and the CMU trials from ../shared/data.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "registration/evaluate.hpp"
+#include "registration/subjects.hpp"
+#include "test_support.hpp"
+
+using namespace registration;
+
+namespace {
+
+constexpr const char* kRig = "mesh/makehuman/default.mhskel";
+
+const BaseBody& base() {
+  static const BaseBody b = load_base_body(test_support::shared_data());
+  return b;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+Eigen::Vector3d at(const std::string& marker) {
+  return base().mesh.V.row(base().landmark_vertices().at(marker));
+}
+
+}  // namespace
+
+TEST(Subjects, LandmarksSitWhereTheMarkerGuideSays) {
+  SKIP_WITHOUT_DATA(kRig);
+  const auto& landmarks = base().landmarks;
+  ASSERT_EQ(landmarks.size(), 41u);
+  const auto body = base().body;
+  for (const Landmark& l : landmarks) {
+    EXPECT_TRUE(std::binary_search(body.begin(), body.end(), l.vertex)) << l.marker;
+    EXPECT_FALSE(l.anatomy.empty()) << l.marker;
+    // The subject's left is +X on base.obj.
+    if (l.marker[0] == 'L') {
+      EXPECT_GT(base().mesh.V(l.vertex, 0), 0.0) << l.marker;
+    } else if (l.marker[0] == 'R') {
+      EXPECT_LT(base().mesh.V(l.vertex, 0), 0.0) << l.marker;
+    }
+  }
+  // Up the body (Y): feet, knee, waist, sternum, clavicle, head.
+  EXPECT_LT(at("LHEE").y(), at("LANK").y());
+  EXPECT_LT(at("LANK").y(), at("LKNE").y());
+  EXPECT_LT(at("LKNE").y(), at("LFWT").y());
+  EXPECT_LT(at("LFWT").y(), at("STRN").y());
+  EXPECT_LT(at("STRN").y(), at("CLAV").y());
+  EXPECT_LT(at("CLAV").y(), at("C7").y() + 0.05);
+  EXPECT_LT(at("C7").y(), at("LFHD").y());
+  // Front (+Z) and back.
+  for (const char* front : {"CLAV", "STRN", "LFWT", "RFWT", "LFHD", "LTOE", "LSHN"})
+    EXPECT_GT(at(front).z(), 0.02) << front;
+  for (const char* back : {"C7", "T10", "RBAC", "LBWT", "RBWT", "LBHD", "LHEE"})
+    EXPECT_LT(at(back).z(), 0.0) << back;
+  // The elbow and wrist down the arm, the thumb side of the wrist in front of the other.
+  EXPECT_GT(at("LSHO").y(), at("LELB").y());
+  EXPECT_GT(at("LELB").y(), at("LWRB").y());
+  EXPECT_GT(at("LWRA").z(), at("LWRB").z());
+}
+
+TEST(Subjects, ShapesAndPosesMoveTheBodyAsAsked) {
+  SKIP_WITHOUT_DATA(kRig);
+  const BaseBody& b = base();
+  EXPECT_TRUE(pose_body(b.mesh.V, b.rig, {}).isApprox(b.mesh.V, 1e-12));
+  const auto height = [&](const Eigen::MatrixX3d& V) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (int v : b.body) lo = std::min(lo, V(v, 1)), hi = std::max(hi, V(v, 1));
+    return hi - lo;
+  };
+  const double h0 = height(b.mesh.V);
+  const ShapeTarget& tall = b.targets.at("male-young-averagemuscle-averageweight-maxheight");
+  EXPECT_GT(height(apply_targets(b.mesh.V, {{&tall, 0.3}})), 1.05 * h0);
+  // Every pose bends the body; the halves share no subject.
+  for (Half half : {Half::Development, Half::Test})
+    for (const PoseSpec& p : poses(half)) {
+      const Eigen::MatrixX3d V = pose_body(b.mesh.V, b.rig, p.pose);
+      if (!p.pose.empty()) {
+        EXPECT_GT((V - b.mesh.V).rowwise().norm().maxCoeff(), 0.05) << p.name;
+      }
+    }
+  for (const SubjectSpec& dev : subjects(Half::Development))
+    for (const SubjectSpec& test : subjects(Half::Test)) EXPECT_NE(dev.targets, test.targets);
+}
+
+TEST(Subjects, MarkersGoOffTheSkinInAZUpLab) {
+  SKIP_WITHOUT_DATA(kRig);
+  const BaseBody& b = base();
+  MarkerPlacement placement;
+  placement.noise = 0.0;
+  placement.max_missing = 0;
+  const SubjectFrame f = place_markers(b.mesh.V, b.body_faces, b.landmarks, placement, 3);
+  ASSERT_EQ(f.frame.names.size(), 41u);
+  EXPECT_EQ(f.truth, b.landmark_vertices());
+  // Heads high along the lab's Z; pairwise distances are the body's, give or take the offsets.
+  const auto z = [&](const std::string& m) { return f.frame.positions.col(f.frame.find(m)); };
+  EXPECT_GT(z("LFHD").z() - z("LHEE").z(), 1.4);
+  const double d_body = (at("LKNE") - at("RKNE")).norm(), d_lab = (z("LKNE") - z("RKNE")).norm();
+  EXPECT_NEAR(d_lab, d_body, 2 * placement.offset_max);
+  // The same seed gives the same frame; missing markers are NaN and flagged.
+  placement.max_missing = 2;
+  const SubjectFrame a = place_markers(b.mesh.V, b.body_faces, b.landmarks, placement, 5);
+  const SubjectFrame again = place_markers(b.mesh.V, b.body_faces, b.landmarks, placement, 5);
+  EXPECT_EQ(a.frame.names, again.frame.names);
+  for (std::size_t c = 0; c < a.frame.names.size(); ++c)
+    if (!a.frame.valid[c]) {
+      EXPECT_TRUE(a.frame.positions.col(Eigen::Index(c)).hasNaN());
+    }
+}
+
+TEST(Subjects, RoughPriorsAreTenToThirtyMillimetresOff) {
+  SKIP_WITHOUT_DATA(kRig);
+  const auto priors = rough_priors(base(), suite_prior_markers(), 7);
+  ASSERT_EQ(priors.size(), suite_prior_markers().size());
+  for (const auto& [name, v] : priors) {
+    const double d = (base().mesh.V.row(v).transpose() - at(name)).norm();
+    EXPECT_GE(d, 0.010) << name;
+    EXPECT_LE(d, 0.030) << name;
+  }
+}
+
+// The figures the README reports come from `mocapreg suite`; these bounds hold them with a
+// margin (the suite is deterministic; the margins allow for floating-point differences between
+// compilers).
+TEST(BodyFit, PlacesTheMeshsOwnRestPoseFromRoughPriors) {
+  SKIP_WITHOUT_DATA(kRig);
+  SuiteOptions o;
+  o.half = Half::Development;
+  o.registration.method = Method::BodyFit;
+  o.trial_frames = 0;
+  const SuiteReport r = run_subject_suite(base(), o);
+  EXPECT_EQ(r.own_rest.errors_mm.size(), 41u);
+  EXPECT_LE(median(r.own_rest.errors_mm), 5.0);
+  EXPECT_GE(summarise(r.own_rest.errors_mm).within_20mm, 0.8);
+
+  std::vector<double> body_fit;
+  for (const CaseErrors& c : r.shaped)
+    body_fit.insert(body_fit.end(), c.errors_mm.begin(), c.errors_mm.end());
+  o.registration.method = Method::Paper;
+  std::vector<double> paper;
+  for (const CaseErrors& c : run_subject_suite(base(), o).shaped)
+    paper.insert(paper.end(), c.errors_mm.begin(), c.errors_mm.end());
+  // On shaped, posed subjects the body fit is well ahead of the paper's method.
+  EXPECT_LT(median(body_fit), 0.8 * median(paper));
+  EXPECT_GT(summarise(body_fit).within_20mm, summarise(paper).within_20mm + 0.1);
+}
