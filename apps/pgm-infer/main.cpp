@@ -21,8 +21,8 @@
 namespace {
 
 struct Options {
-  std::string model, evidence, output, task = "MAR", algo = "auto", schedule = "residual",
-                                       kernel = "auto";
+  std::string model, evidence, output, task = "MAR", algo = "auto", kernel = "auto";
+  std::string schedule = pgm::to_string(pgm::LoopyBPOptions{}.schedule);
   bool json = false;
   int threads = 0;
   double tolerance = 1e-9, damping = 0.0, clique_mib = 1024.0;
@@ -67,10 +67,7 @@ int run(const Options& o) {
 
   pgm::SolveOptions solve;
   solve.algorithm = pgm::algorithm_from_string(o.algo);
-  solve.loopy.schedule =
-      o.schedule == "flooding" ? pgm::LoopySchedule::Flooding : pgm::LoopySchedule::Residual;
-  if (o.schedule != "flooding" && o.schedule != "residual")
-    throw pgm::Error("unknown schedule '" + o.schedule + "' (expected flooding or residual)");
+  solve.loopy.schedule = pgm::loopy_schedule_from_string(o.schedule);
   solve.loopy.tolerance = o.tolerance;
   solve.loopy.damping = o.damping;
   solve.loopy.max_iterations = o.max_iterations;

@@ -12,6 +12,22 @@
 
 namespace pgm {
 
+const char* to_string(LoopySchedule schedule) {
+  switch (schedule) {
+    case LoopySchedule::Flooding:
+      return "flooding";
+    case LoopySchedule::Residual:
+      return "residual";
+  }
+  return "unknown";
+}
+
+LoopySchedule loopy_schedule_from_string(const std::string& name) {
+  for (auto s : {LoopySchedule::Flooding, LoopySchedule::Residual})
+    if (name == to_string(s)) return s;
+  throw Error("unknown schedule '" + name + "' (expected flooding or residual)");
+}
+
 using detail::BPGraph;
 using detail::kNegInf;
 

@@ -4,6 +4,7 @@
 // after how many iterations, and with what final residual; `exact` is always false.
 
 #include <cstddef>
+#include <string>
 
 #include "pgm/evidence.hpp"
 #include "pgm/graph.hpp"
@@ -15,6 +16,9 @@ enum class LoopySchedule {
   Flooding,  // every message from the previous iteration's messages
   Residual,  // always the message that would change most next (Elidan et al. 2006)
 };
+const char* to_string(LoopySchedule schedule);  // "flooding", "residual"
+// "flooding" or "residual"; throws Error otherwise.
+LoopySchedule loopy_schedule_from_string(const std::string& name);
 
 struct LoopyBPOptions {
   LoopySchedule schedule = LoopySchedule::Residual;
