@@ -7,7 +7,7 @@ file(GLOB_RECURSE REG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 # The built-in marker set is the data file itself, compiled in.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/cmu41.json)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/cmu41.json CMU41_JSON)
-configure_file(src/cmu41_marker_set.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cmu41_marker_set.cpp @ONLY)
+configure_file(src/markers/cmu41_marker_set.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cmu41_marker_set.cpp @ONLY)
 add_library(registration ${REG_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/cmu41_marker_set.cpp)
 add_library(pgmreg::registration ALIAS registration)
 set_target_properties(registration PROPERTIES EXPORT_NAME registration OUTPUT_NAME pgmreg_registration

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <optional>
 
-#include "map_solver.hpp"
+#include "mrf/map_solver.hpp"
 #include "pgm/build.hpp"
 #include "pgm/error.hpp"
 #include "registration/body_geodesic.hpp"

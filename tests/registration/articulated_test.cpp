@@ -6,12 +6,12 @@
 #include <algorithm>
 #include <iostream>
 
+#include "articulated/segment_fit.hpp"
 #include "pgm/error.hpp"
 #include "registration/evaluate.hpp"
 #include "registration/fusion.hpp"
 #include "registration/registrar.hpp"
 #include "registration/synth.hpp"
-#include "segment_fit.hpp"
 
 using namespace registration;
 

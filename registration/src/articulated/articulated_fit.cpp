@@ -6,12 +6,12 @@
 #include <cmath>
 #include <optional>
 
-#include "map_solver.hpp"
+#include "articulated/segment_fit.hpp"
+#include "mrf/map_solver.hpp"
 #include "pgm/build.hpp"
 #include "registration/mesh.hpp"
 #include "registration/prior.hpp"
 #include "registration/registrar.hpp"
-#include "segment_fit.hpp"
 
 namespace registration {
 using detail::SegmentFitOptions;

@@ -1,4 +1,4 @@
-#include "segment_fit.hpp"
+#include "articulated/segment_fit.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>

@@ -12,7 +12,7 @@
 #include "io/acclaim_text.hpp"
 #include "pgm/error.hpp"
 #include "registration/skeleton.hpp"
-#include "skeleton_checks.hpp"
+#include "skeleton/skeleton_checks.hpp"
 
 namespace registration {
 

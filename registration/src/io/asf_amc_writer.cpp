@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "axis_rotation.hpp"
 #include "io/acclaim_text.hpp"
 #include "pgm/error.hpp"
 #include "pgm/io/atomic_file.hpp"
 #include "registration/skeleton.hpp"
-#include "skeleton_checks.hpp"
+#include "skeleton/axis_rotation.hpp"
+#include "skeleton/skeleton_checks.hpp"
 
 namespace registration {
 

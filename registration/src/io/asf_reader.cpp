@@ -8,10 +8,10 @@
 #include <string>
 #include <unordered_map>
 
-#include "axis_rotation.hpp"
 #include "io/acclaim_text.hpp"
 #include "pgm/error.hpp"
 #include "registration/skeleton.hpp"
+#include "skeleton/axis_rotation.hpp"
 
 namespace registration {
 

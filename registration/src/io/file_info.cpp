@@ -2,7 +2,7 @@
 // so the summary shows exactly what the registration would see.
 
 #include "registration/file_info.hpp"
-#include "path_util.hpp"
+#include "io/path_util.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -20,7 +20,7 @@
 #include "registration/mesh.hpp"
 #include "registration/skeleton.hpp"
 #include "registration/synth.hpp"
-#include "skeleton_checks.hpp"
+#include "skeleton/skeleton_checks.hpp"
 
 namespace registration {
 

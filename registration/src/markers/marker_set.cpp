@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "marker_set_text.hpp"
+#include "markers/marker_set_text.hpp"
 #include "pgm/error.hpp"
 
 namespace registration {

@@ -1,5 +1,5 @@
 #include "registration/markers.hpp"
-#include "path_util.hpp"
+#include "io/path_util.hpp"
 
 #include <algorithm>
 #include <cctype>

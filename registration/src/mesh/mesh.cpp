@@ -1,7 +1,7 @@
 // read_mesh (format dispatch, checks, units) and the small mesh queries.
 
 #include "registration/mesh.hpp"
-#include "path_util.hpp"
+#include "io/path_util.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>

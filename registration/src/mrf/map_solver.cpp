@@ -1,4 +1,4 @@
-#include "map_solver.hpp"
+#include "mrf/map_solver.hpp"
 
 #include <cmath>
 #include <memory>

@@ -5,9 +5,9 @@
 #include <string>
 #include <unordered_set>
 
-#include "axis_rotation.hpp"
 #include "pgm/error.hpp"
-#include "skeleton_checks.hpp"
+#include "skeleton/axis_rotation.hpp"
+#include "skeleton/skeleton_checks.hpp"
 
 namespace registration {
 
