@@ -1,6 +1,6 @@
-// One frame of 41 CMU markers registered on the generated 24,000-vertex body (the "under 5 s"
-// target of issues 4 and 5): the whole Registrar::run by the paper's method and the articulated
-// one, and its parts as counters (the paper's steps, the articulated fit, the rest).
+// One frame of 41 CMU markers registered on the generated 24,000-vertex body (the target: under
+// 5 s a frame): the whole Registrar::run by the paper's method and the articulated one, and its
+// parts as counters (the paper's steps, the articulated fit, the rest).
 
 #include <benchmark/benchmark.h>
 

@@ -96,12 +96,12 @@ std::vector<std::size_t> parse_frame_range(const std::string& text, const Marker
 RegistrationOptions registration_options(const MethodArgs& a) {
   RegistrationOptions options;
   options.method = method_from_string(a.method);
-  options.delta_frac = a.delta_frac;
-  options.sigma_frac = a.sigma_frac;
-  options.kernel = pgm::message_kernel_from_string(a.kernel);
-  options.marker_offset = a.marker_offset;
-  options.joint_weight = a.joint_weight;
-  options.fit_scale_range = a.scale_range;
+  options.paper.delta_frac = a.delta_frac;
+  options.paper.sigma_frac = a.sigma_frac;
+  options.paper.kernel = pgm::message_kernel_from_string(a.kernel);
+  options.articulated.marker_offset = a.marker_offset;
+  options.articulated.joint_weight = a.joint_weight;
+  options.articulated.fit_scale_range = a.scale_range;
   return options;
 }
 

@@ -76,8 +76,11 @@ struct FitWorld {
     detail::SegmentFitOptions o;
     o.accept = accept;
     o.joint_weight = joint_weight;
-    return detail::SegmentFitter(Q, N, *nearest, MarkerSet::cmu41().segments(), members, z, bones,
-                                 joints, o);
+    std::vector<detail::FitSegment> segments;
+    for (std::size_t g = 0; g < members.size(); ++g)
+      segments.push_back(
+          {MarkerSet::cmu41().segments()[g].parent, members[g], bones[g], joints[g]});
+    return detail::SegmentFitter({Q, N, *nearest}, std::move(segments), z, o);
   }
   // The largest distance from a marker's mapped frame position to its true offset point, over
   // the segments but `skip`.

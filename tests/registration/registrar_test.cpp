@@ -187,7 +187,7 @@ TEST(Registrar, RejectsBadPriorsAndFrames) {
   EXPECT_THROW(Registrar(b.mesh, fewer, set, with("CLAV", cand[0])), pgm::Error);
   EXPECT_THROW(Registrar(b.mesh, cand, set, {{"CLAV", 1}, {"STRN", 2}}), pgm::Error);
   RegistrationOptions bad;
-  bad.delta_frac = 0.0;
+  bad.paper.delta_frac = 0.0;
   EXPECT_THROW(Registrar(b.mesh, cand, set, priors, bad), pgm::Error);
   try {
     Registrar(b.mesh, cand, set, with("NOPE", 1));
@@ -244,8 +244,8 @@ TEST(Registrar, EachStepIsTheBruteForceMapOfEquations1And2) {
   frame.valid.assign(6, 1);
   const std::map<std::string, int> priors{{"A1", 0}, {"A2", 1}, {"A3", 2}, {"B1", 3}};
   RegistrationOptions opt = paper();
-  opt.sigma_frac = 0.3;  // wide, so the pairwise terms matter
-  opt.delta_frac = 0.1;
+  opt.paper.sigma_frac = 0.3;  // wide, so the pairwise terms matter
+  opt.paper.delta_frac = 0.1;
   std::vector<int> cand(nv);
   for (int v = 0; v < nv; ++v) cand[std::size_t(v)] = v;
   const Registration r = Registrar(mesh, cand, set, priors, opt).run(frame);
@@ -391,7 +391,7 @@ TEST(Registrar, ArticulatedKeepsAnExactAnswer) {
   const auto& b = body();
   RegistrationOptions opt;
   opt.method = Method::Articulated;
-  opt.marker_offset = 0.0;
+  opt.articulated.marker_offset = 0.0;
   const Registrar reg(b.mesh, all_vertices(b.mesh), MarkerSet::cmu41(), true_priors(b), opt);
   const Registration r = reg.run(exact_frame(b));
   EXPECT_EQ(r.method, Method::Articulated);

@@ -1,6 +1,7 @@
 #pragma once
-// Accuracy of a registration against ground truth (DESIGN.md section 4): the distance on the
-// template between the found vertex and the true one, in millimetres for a 1.75 m body.
+// Accuracy of a registration against ground truth: per marker, the distance on the template
+// between the found vertex and the true one, in millimetres scaled to a 1.75 m body (so that
+// bodies of other heights compare), and summaries of those errors.
 
 #include <Eigen/Core>
 #include <map>
@@ -37,7 +38,7 @@ double roc_auc(const std::vector<double>& score, const std::vector<bool>& bad);
 ErrorSummary summarise(const std::vector<MarkerError>& errors);
 
 // How well confidences (0-1) tell good placements from bad ones (error over 30 mm): the ROC area,
-// and how many placements fall under kTrustedConfidence (registrar.hpp) and how many bad ones
+// and how many placements fall under kTrustedConfidence (registration.hpp) and how many bad ones
 // do not. Two lines of text for a report; "" when `confidence` is empty.
 std::string describe_confidence(const std::vector<double>& confidence,
                                 const std::vector<double>& errors_mm);

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "registration/registrar.hpp"
+#include "registration/registration.hpp"
 
 namespace registration {
 

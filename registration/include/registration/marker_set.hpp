@@ -22,7 +22,7 @@
 // share (the joint: LELB between upper arm and forearm) or else at its "joint" (optional:
 // {"markers": [...], "along": [from, to], "distance": d, "weight": w}, SegmentJoint). "trunk"
 // (optional; default: the root part) are the parts that move together in every pose. Both are for
-// the articulated method (registrar.hpp); the parts tree is the paper's.
+// the articulated method (articulated.hpp); the parts tree is the paper's.
 
 #include <array>
 #include <filesystem>
@@ -93,6 +93,7 @@ class MarkerSet {
   std::vector<int> waypoints(int a, int b) const;
 
  private:
+  struct Parser;  // from_json's steps
   std::string name_;
   std::vector<std::string> markers_;
   std::vector<int> part_of_;

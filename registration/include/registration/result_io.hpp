@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "registration/registrar.hpp"
+#include "registration/registration.hpp"
 
 namespace registration {
 

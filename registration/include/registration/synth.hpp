@@ -20,7 +20,7 @@
 
 namespace registration::synth {
 
-// Body parts for per-part evaluation (DESIGN.md section 4).
+// Body parts of the generated body, for the accuracy per part (evaluate.hpp, `mocapreg demo`).
 enum class BodyPart {
   Head,
   Torso,

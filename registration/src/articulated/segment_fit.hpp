@@ -1,5 +1,5 @@
 #pragma once
-// The body model of the articulated method (registrar.hpp): each segment of the marker set (a
+// The body model of the articulated method (articulated.hpp): each segment of the marker set (a
 // near-rigid group such as the forearm) as a rigid map from the frame onto the template, fitted
 // to the skin. Markers sit off the skin along the normal, so the surface fitted to is the
 // candidates moved out by the marker offset.
@@ -18,20 +18,10 @@
 #include <optional>
 #include <vector>
 
+#include "fit/rigid_fit.hpp"
 #include "registration/marker_set.hpp"
-#include "registration/mesh.hpp"
 
 namespace registration::detail {
-
-// z goes to template_centre + s R^T (z - frame_centre): R the rotation (template -> frame axes),
-// s the scale.
-struct SegmentMap {
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d template_centre = Eigen::Vector3d::Zero(), frame_centre = Eigen::Vector3d::Zero();
-  Eigen::Vector3d operator()(const Eigen::Vector3d& z, double scale) const {
-    return template_centre + scale * (rotation.transpose() * (z - frame_centre));
-  }
-};
 
 // Where a segment joins its parent when they share no marker (SegmentDef::joint), in the frame,
 // and how strongly (a share of SegmentFitOptions::joint_weight): an estimated joint centre.
@@ -47,6 +37,15 @@ std::optional<JointPoint> joint_point(const SegmentJoint& joint,
                                       const std::vector<const Eigen::Vector3d*>& position,
                                       double height);
 
+// One segment as the fitter sees it.
+struct FitSegment {
+  int parent = -1;           // index of the parent segment (listed earlier), or -1
+  std::vector<int> members;  // its markers present in the frame, as slots into the frame points
+  const Eigen::Matrix3d* bone = nullptr;  // its bone's rotation (rest -> frame, skeleton axes),
+                                          // borrowed, or nullptr
+  std::optional<JointPoint> joint;        // its JointPoint, when it has one
+};
+
 struct SegmentFitOptions {
   // A segment fits when its markers' RMS distance to the nearest candidates is at most this
   // (template units); otherwise it has no map. It includes half the vertex spacing or so.
@@ -57,18 +56,11 @@ struct SegmentFitOptions {
 
 class SegmentFitter {
  public:
-  // `surface`: the offset candidates (one row each) with their unit normals, and `nearest` an
-  // index over exactly those rows (the mesh numbering of the index is the row). `members`: each
-  // segment's markers as slots into `z`, the frame's positions. `bones`: per segment its bone's
-  // rotation (rest -> frame, skeleton axes), or nullptr. `joint_points`: per segment its
-  // JointPoint, or nullopt.
-  // The references must outlive the fitter.
-  SegmentFitter(const Eigen::MatrixX3d& surface, const Eigen::MatrixX3d& normals,
-                const VertexIndex& nearest, const std::vector<SegmentDef>& segments,
-                const std::vector<std::vector<int>>& members, const std::vector<Eigen::Vector3d>& z,
-                const std::vector<const Eigen::Matrix3d*>& bones,
-                const std::vector<std::optional<JointPoint>>& joint_points,
-                SegmentFitOptions options);
+  // `surface`: the offset candidates with their normals and index (borrowed: it must outlive the
+  // fitter). `segments`: the marker set's, in its order (parents first). `z`: the frame's
+  // positions, one per slot (borrowed too).
+  SegmentFitter(const FitSurface& surface, std::vector<FitSegment> segments,
+                const std::vector<Eigen::Vector3d>& z, SegmentFitOptions options);
 
   struct Fit {
     std::vector<std::optional<SegmentMap>> maps;  // per segment; nullopt when it does not fit
@@ -87,7 +79,21 @@ class SegmentFitter {
 
  private:
   struct Active;
-  double rms(const SegmentMap& map, const std::vector<int>& slots, double scale) const;
+  using Points = std::vector<std::vector<Eigen::Vector3d>>;  // per active segment, per marker
+  std::optional<Eigen::Matrix3d> initial_g(const std::vector<Eigen::Vector3d>& x,
+                                           const std::vector<char>& use_for_rotation) const;
+  Active start_maps(const std::vector<Eigen::Vector3d>& x,
+                    const std::vector<char>& use_for_rotation, double scale) const;
+  std::optional<SegmentMap> start_map(std::size_t g, int pe, const std::vector<Eigen::Vector3d>& x,
+                                      Active& act, double scale) const;
+  std::vector<Eigen::Vector3d> add_joints(std::size_t g, std::size_t pe, Active& act) const;
+  std::optional<Eigen::Matrix3d> start_rotation(const FitSegment& seg, int pe,
+                                                const std::vector<Eigen::Vector3d>& at_frame,
+                                                const std::vector<Eigen::Vector3d>& xs,
+                                                const std::vector<Eigen::Vector3d>& zs,
+                                                const Active& act, double scale) const;
+  double search_scale(Active& act, double scale) const;
+  Fit finish(const Active& act, double scale) const;
   SegmentMap local_fit(SegmentMap map, const std::vector<int>& slots, double scale) const;
   Eigen::Vector3d best_placement(const SegmentMap& map, const std::vector<int>& slots,
                                  double scale) const;
@@ -96,19 +102,23 @@ class SegmentFitter {
                                                 const std::vector<int>& slots,
                                                 const std::vector<Eigen::Vector3d>& x,
                                                 const Eigen::Matrix3d& parent, double scale) const;
-  std::optional<Eigen::Matrix3d> fit_g(const std::vector<int>& segments,
-                                       const std::vector<std::vector<Eigen::Vector3d>>& x) const;
-  double joint_icp(Active& a, double scale) const;
-  static Eigen::Vector3d gap(const Active& a, std::size_t joint, double scale);
+  Eigen::Matrix3d grid_turn(const std::vector<Eigen::Vector3d>& a,
+                            const std::vector<Eigen::Vector3d>& now, const Eigen::Vector3d& pivot_t,
+                            const Eigen::Matrix3d& parent) const;
+  std::optional<Eigen::Matrix3d> fit_g(const std::vector<int>& segments, const Points& x) const;
+  double joint_icp(Active& act, double scale) const;
+  void map_markers(const Active& act, double scale, Points& mapped) const;
+  bool refit_g(Active& act, const std::vector<std::vector<int>>& target) const;
+  void shift_step(Active& act, const Points& mapped, const std::vector<std::vector<int>>& target,
+                  double scale) const;
+  double misfit(const Active& act, const Points& mapped, double scale) const;
+  static Eigen::Vector3d gap(const Active& act, std::size_t joint, double scale);
 
   const Eigen::MatrixX3d& surface_;
   const Eigen::MatrixX3d& normals_;
   const VertexIndex& nearest_;
-  const std::vector<SegmentDef>& segments_;
-  const std::vector<std::vector<int>>& members_;
+  std::vector<FitSegment> segments_;
   const std::vector<Eigen::Vector3d>& z_;
-  const std::vector<const Eigen::Matrix3d*>& bones_;
-  const std::vector<std::optional<JointPoint>>& joint_points_;
   SegmentFitOptions options_;
 };
 

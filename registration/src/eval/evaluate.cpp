@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "pgm/error.hpp"
-#include "registration/registrar.hpp"
+#include "registration/registration.hpp"
 
 namespace registration {
 
