@@ -9,7 +9,7 @@
 #include <map>
 
 #include "pgm/error.hpp"
-#include "register_command.hpp"
+#include "registration/job.hpp"
 #include "registration/synth.hpp"
 #include "report.hpp"
 
@@ -99,11 +99,13 @@ fs::path temporary_folder() {
 }  // namespace
 
 int run_demo(const DemoArgs& args) {
+  validate(args.request.options);  // before any output
   const fs::path root = args.keep.empty() ? temporary_folder() : fs::path(args.keep);
   const bool remove_after = args.keep.empty();
-  std::cout << "mocapreg demo: generated bodies with ground truth, method '" << args.method.method
-            << "'" << (args.skeleton ? " with the skeleton's rotations" : "")
-            << (args.method.marker_set.empty() ? "" : ", marker set " + args.method.marker_set)
+  std::cout << "mocapreg demo: generated bodies with ground truth, method '"
+            << to_string(args.request.options.method) << "'"
+            << (args.skeleton ? " with the skeleton's rotations" : "")
+            << (args.request.marker_set.empty() ? "" : ", marker set " + args.request.marker_set)
             << ", rough priors (10-30 mm off) for " << synth::default_prior_markers().size()
             << " markers\n  cases in " << root.string()
             << (remove_after ? " (removed at the end; --keep DIR keeps them)" : "") << "\n\n";
@@ -132,7 +134,7 @@ int run_demo(const DemoArgs& args) {
       const std::size_t rows_here = body.frames.size() + (body.walk_frames > 0 ? 1 : 0);
       for (std::size_t k = 0; k < rows_here; ++k) {
         const bool fused = k == body.frames.size();
-        RegisterArgs ra;
+        RegistrationRequest ra = args.request;
         ra.mesh = (dir / "body.obj").string();
         ra.markers = (dir / "trial.c3d").string();
         ra.priors = (dir / "priors.json").string();
@@ -140,15 +142,12 @@ int run_demo(const DemoArgs& args) {
         if (fused)  // every other frame of the gait cycle, fused
           ra.frames =
               std::to_string(k) + ":" + std::to_string(k + std::size_t(body.walk_frames)) + ":2";
-        ra.method = args.method;
         if (args.skeleton) {
           ra.skeleton = (dir / "skeleton.asf").string();
           ra.motion = (dir / "motion.amc").string();
         }
-        ra.quiet = true;
-        ra.output = (dir / ("result_" + std::to_string(k) + ".json")).string();
-        const RegisterOutcome out = register_frame(ra);
-        write_result(ra.output, out.result, out.info);
+        const TrialRegistration out = register_trial(ra);
+        write_result(dir / ("result_" + std::to_string(k) + ".json"), out.result, out.info);
         std::map<std::string, int> found;
         for (const auto& m : out.result.markers) found[m.name] = m.vertex;
         const auto errors = marker_errors(found, truth.markers, mesh.V, truth.height_m);

@@ -4,14 +4,14 @@
 
 #include <string>
 
-#include "register_command.hpp"
+#include "registration/job.hpp"
 
 namespace mocapreg {
 
 struct DemoArgs {
-  MethodArgs method;
-  std::string keep;      // write the cases here instead of a temporary folder
-  bool skeleton = true;  // register with the generated skeleton's motion
+  registration::RegistrationRequest request;  // what every case shares: method and marker set
+  std::string keep;                           // write the cases here instead of a temporary folder
+  bool skeleton = true;                       // register with the generated skeleton's motion
   int vertices = 24000;
   unsigned seed = 1;
   bool quiet = false;

@@ -15,32 +15,52 @@
 
 namespace {
 
-// The options both `register` and `demo` take: the method and its tuning.
-void add_method_options(CLI::App* cmd, mocapreg::MethodArgs& m) {
-  cmd->add_option("--method", m.method, "registration method")
-      ->check(CLI::IsMember({"paper", "articulated"}))
+// An option read by one of the library's from_string functions, which also says what is wrong
+// with a bad value; its default is the value's to_string.
+template <class T, class Parse, class Name>
+CLI::Option* add_named_option(CLI::App* cmd, const std::string& name, T& value, Parse parse,
+                              Name to_name, const std::string& help) {
+  const auto check = [parse](std::string& text) {
+    try {
+      parse(text);
+      return std::string();
+    } catch (const pgm::Error& e) {
+      return std::string(e.what());
+    }
+  };
+  return cmd
+      ->add_option_function<std::string>(
+          name, [&value, parse](const std::string& text) { value = parse(text); }, help)
+      ->check(CLI::Validator(check, ""))
+      ->default_str(to_name(value));
+}
+
+// The options both `register` and `demo` take: the method and its tuning, bound to the
+// library's own options (whose defaults they show, and which check them).
+void add_method_options(CLI::App* cmd, registration::RegistrationRequest& r) {
+  using namespace registration;
+  RegistrationOptions& o = r.options;
+  add_named_option(
+      cmd, "--method", o.method, method_from_string, [](Method m) { return to_string(m); },
+      "registration method: paper or articulated");
+  cmd->add_option("--marker-set", r.marker_set, "marker set JSON (default: built-in CMU41)");
+  cmd->add_option("--delta-frac", o.paper.delta_frac,
+                  "eq. 2 delta as a fraction of the mesh height")
       ->capture_default_str();
-  cmd->add_option("--marker-set", m.marker_set, "marker set JSON (default: built-in CMU41)");
-  cmd->add_option("--delta-frac", m.delta_frac, "eq. 2 delta as a fraction of the mesh height")
-      ->check(CLI::PositiveNumber)
+  cmd->add_option("--sigma-frac", o.paper.sigma_frac,
+                  "eq. 1 sigma as a fraction of the mesh height")
       ->capture_default_str();
-  cmd->add_option("--sigma-frac", m.sigma_frac, "eq. 1 sigma as a fraction of the mesh height")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd->add_option("--kernel", m.kernel, "message kernel")
-      ->check(CLI::IsMember({"auto", "reference", "dense_simd", "spatial", "separable"}))
-      ->capture_default_str();
-  cmd->add_option("--marker-offset", m.marker_offset,
+  add_named_option(
+      cmd, "--kernel", o.paper.kernel, pgm::message_kernel_from_string,
+      [](pgm::MessageKernel k) { return pgm::to_string(k); }, "message kernel");
+  cmd->add_option("--marker-offset", o.articulated.marker_offset,
                   "articulated: how far markers sit off the skin, metres of the subject")
-      ->check(CLI::Range(0.0, 0.1))
       ->capture_default_str();
-  cmd->add_option("--joint-weight", m.joint_weight,
+  cmd->add_option("--joint-weight", o.articulated.joint_weight,
                   "articulated: pull holding segments together at their joints (0: none)")
-      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  cmd->add_option("--scale-range", m.scale_range,
+  cmd->add_option("--scale-range", o.articulated.fit_scale_range,
                   "articulated: search the scale within this fraction of step 1's (0: keep it)")
-      ->check(CLI::Range(0.0, 0.5))
       ->capture_default_str();
 }
 
@@ -55,26 +75,27 @@ int main(int argc, char** argv) {
 
   mocapreg::RegisterArgs reg;
   CLI::App* r = app.add_subcommand("register", "register one frame of a marker file on a mesh");
-  r->add_option("--mesh", reg.mesh, "mesh file (OBJ, PLY, glTF, FBX, ...)")->required();
-  r->add_option("--markers", reg.markers, "marker file (C3D, TRC, CSV)")->required();
-  r->add_option("--priors", reg.priors, "JSON {\"CLAV\": vertex, ...}: first-step priors")
+  registration::RegistrationRequest& req = reg.request;
+  r->add_option("--mesh", req.mesh, "mesh file (OBJ, PLY, glTF, FBX, ...)")->required();
+  r->add_option("--markers", req.markers, "marker file (C3D, TRC, CSV)")->required();
+  r->add_option("--priors", req.priors, "JSON {\"CLAV\": vertex, ...}: first-step priors")
       ->required();
   r->add_option("-o,--output", reg.output, "RESULT.json to write")->required();
-  r->add_option("--frame", reg.frame, "0-based frame index, or 'auto' (least limb flexion)")
+  r->add_option("--frame", req.frame, "0-based frame index, or 'auto' (least limb flexion)")
       ->capture_default_str();
-  r->add_option("--frames", reg.frames,
+  r->add_option("--frames", req.frames,
                 "A:B:STEP: register frames A, A+STEP, ... before B (0-based) and fuse them; "
                 "auto:N: the N frames whose poses differ most");
-  r->add_option("--skeleton", reg.skeleton, "ASF skeleton (with --motion): bone rotations as M_p");
-  r->add_option("--motion", reg.motion, "AMC motion, frame-aligned with the marker file");
-  r->add_option("--mesh-group", reg.mesh_groups,
+  r->add_option("--skeleton", req.skeleton, "ASF skeleton (with --motion): bone rotations as M_p");
+  r->add_option("--motion", req.motion, "AMC motion, frame-aligned with the marker file");
+  r->add_option("--mesh-group", req.mesh_groups,
                 "restrict vertices to these face groups (repeatable)");
-  r->add_option("--mesh-units", reg.mesh_units, "mesh length unit")
-      ->check(CLI::IsMember({"auto", "m", "dm", "cm", "mm"}))
-      ->capture_default_str();
+  add_named_option(
+      r, "--mesh-units", req.mesh_units, registration::length_unit_from_string,
+      [](registration::LengthUnit u) { return registration::to_string(u); }, "mesh length unit");
   r->add_option("--export-ply", reg.export_ply,
                 "PLY of the mesh with found (red) and prior (blue) points");
-  add_method_options(r, reg.method);
+  add_method_options(r, req);
   r->add_flag("-q,--quiet", reg.quiet, "no progress on standard error");
 
   mocapreg::DemoArgs demo;
@@ -88,7 +109,7 @@ int main(int argc, char** argv) {
   d->add_flag("--skeleton,!--no-skeleton", demo.skeleton,
               "register with the generated skeleton's motion (bone rotations; default) or from "
               "the markers alone");
-  add_method_options(d, demo.method);
+  add_method_options(d, demo.request);
   d->add_flag("-q,--quiet", demo.quiet, "no progress on standard error");
 
   mocapreg::EvaluateArgs eval;

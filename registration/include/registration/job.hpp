@@ -1,0 +1,43 @@
+#pragma once
+// One registration job, as `mocapreg register` runs it and a batch or the bindings would: read
+// the mesh and its groups, the marker set, the priors and the marker trial; choose the frames;
+// pose the skeleton for each; register every frame and fuse them.
+
+#include <string>
+#include <vector>
+
+#include "registration/mesh.hpp"
+#include "registration/registrar.hpp"
+#include "registration/result_io.hpp"
+
+namespace registration {
+
+struct RegistrationRequest {
+  std::string mesh;  // mesh file (OBJ, PLY, glTF, FBX, ...)
+  LengthUnit mesh_units = LengthUnit::Auto;
+  std::vector<std::string> mesh_groups;  // face groups markers may land on (none: all)
+  std::string markers;                   // marker file (C3D, TRC, CSV)
+  std::string priors;                    // priors.json (result_io.hpp)
+  std::string marker_set;                // a marker set file; empty: the built-in CMU41
+  std::string skeleton, motion;          // ASF and its AMC, frame-aligned with the markers; both
+                                         // or neither
+  std::string frame = "auto";            // parse_frame (frame_choice.hpp)
+  std::string frames;                    // parse_frame_range, fused; overrides `frame` when set
+  RegistrationOptions options;
+};
+
+// Two frames' vertices for a marker agree when they are within this fraction of the height
+// (2 cm on a 1.75 m body): fuse_registrations' `agree`.
+inline constexpr double kFusionAgreement = 0.012;
+
+struct TrialRegistration {
+  Registration result;  // the frame's, or the frames' fused
+  RunInfo info;         // what RESULT.json records about the run
+  TriMesh mesh;         // as read
+};
+
+// Runs the request. Throws pgm::Error for a bad option, and pgm::Error or pgm::ParseError naming
+// the file at fault for bad input.
+TrialRegistration register_trial(const RegistrationRequest& request);
+
+}  // namespace registration

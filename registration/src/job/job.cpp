@@ -1,0 +1,99 @@
+#include "registration/job.hpp"
+
+#include <optional>
+
+#include "pgm/error.hpp"
+#include "registration/frame_choice.hpp"
+#include "registration/fusion.hpp"
+#include "registration/skeleton.hpp"
+
+namespace registration {
+
+namespace {
+
+// Runs `f`, prefixing the message of a plain pgm::Error (a ParseError already names its file).
+template <class F>
+auto naming(const std::string& file, F&& f) {
+  try {
+    return f();
+  } catch (const pgm::ParseError&) {
+    throw;
+  } catch (const pgm::Error& e) {
+    throw pgm::Error(file + ": " + e.what());
+  }
+}
+
+std::vector<std::size_t> chosen_frames(const RegistrationRequest& r, const MarkerTrial& trial,
+                                       const MarkerSet& set) {
+  if (!r.frames.empty()) return parse_frame_range(r.frames, trial, set, r.markers);
+  return {parse_frame(r.frame, trial, set, r.markers)};
+}
+
+// The skeleton's bone rotations for every frame, or nothing without a skeleton.
+std::vector<std::optional<BoneRotations>> frame_bones(const RegistrationRequest& r,
+                                                      const std::vector<std::size_t>& frames) {
+  if (r.skeleton.empty() != r.motion.empty())
+    throw pgm::Error("--skeleton and --motion go together (the ASF and its AMC)");
+  std::vector<std::optional<BoneRotations>> out(frames.size());
+  if (r.skeleton.empty()) return out;
+  const Skeleton skeleton = read_asf(r.skeleton);
+  const Motion motion = read_amc(r.motion, skeleton);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (frames[i] >= motion.frames.size())
+      throw pgm::Error(r.motion + ": has " + std::to_string(motion.frames.size()) +
+                       " frames, but marker frame " + std::to_string(frames[i]) + " was asked for");
+    out[i] = bone_rotations(skeleton, forward_kinematics(skeleton, motion.frames[frames[i]]));
+  }
+  return out;
+}
+
+RunInfo run_info(const RegistrationRequest& r, const MarkerSet& set, const TriMesh& mesh,
+                 const std::vector<std::size_t>& frames) {
+  RunInfo info;
+  info.mesh = r.mesh;
+  info.markers = r.markers;
+  info.priors = r.priors;
+  info.marker_set = r.marker_set.empty() ? set.name() + " (built-in)" : r.marker_set;
+  info.skeleton = r.skeleton;
+  info.motion = r.motion;
+  info.mesh_groups = r.mesh_groups;
+  info.frame = int(frames.front());
+  info.frames.assign(frames.begin(), frames.end());
+  info.frame_choice = !r.frames.empty() ? "range" : r.frame == "auto" ? "auto" : "given";
+  info.metres_per_unit = metres_per_unit(mesh.file_unit);
+  info.units = to_string(mesh.file_unit);
+  return info;
+}
+
+}  // namespace
+
+TrialRegistration register_trial(const RegistrationRequest& r) {
+  validate(r.options);
+  TrialRegistration out;
+  MeshReadOptions mesh_options;
+  mesh_options.units = r.mesh_units;
+  out.mesh = read_mesh(r.mesh, mesh_options);
+  const std::vector<int> candidates =
+      naming(r.mesh, [&] { return vertices_of_groups(out.mesh, r.mesh_groups); });
+  const MarkerSet set = r.marker_set.empty() ? MarkerSet::cmu41() : MarkerSet::read(r.marker_set);
+  const auto priors = read_priors(r.priors);
+  const Registrar registrar =
+      naming(r.priors, [&] { return Registrar(out.mesh, candidates, set, priors, r.options); });
+
+  const MarkerTrial trial = read_markers(r.markers);
+  const std::vector<std::size_t> frames = chosen_frames(r, trial, set);
+  const std::vector<std::optional<BoneRotations>> bones = frame_bones(r, frames);
+  std::vector<Registration> results;
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    results.push_back(naming(r.markers + " (frame " + std::to_string(frames[i]) + ")", [&] {
+      return registrar.run(trial.frame(frames[i]), bones[i] ? &*bones[i] : nullptr);
+    }));
+  // One vertex per marker over the frames.
+  out.result = results.size() == 1
+                   ? results.front()
+                   : fuse_registrations(results, out.mesh.V, kFusionAgreement * registrar.height());
+  out.info = run_info(r, set, out.mesh, frames);
+  return out;
+}
+
+}  // namespace registration
