@@ -15,9 +15,7 @@ using namespace registration;
 int run_evaluate(const EvaluateArgs& a) {
   const ResultFile result = read_result(a.result);
   const TruthFile truth = read_truth(a.truth);
-  MeshReadOptions mo;
-  mo.units = length_unit_from_string(a.mesh_units);
-  const TriMesh mesh = read_mesh(a.mesh, mo);
+  const TriMesh mesh = read_mesh(a.mesh, a.mesh_options);
   if (!truth.vertex_part.empty() && truth.vertex_part.size() != std::size_t(mesh.num_vertices()))
     throw pgm::Error(a.truth + ": \"vertex_part\" has " + std::to_string(truth.vertex_part.size()) +
                      " entries but " + a.mesh + " has " + std::to_string(mesh.num_vertices()) +

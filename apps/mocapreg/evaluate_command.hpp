@@ -3,10 +3,13 @@
 
 #include <string>
 
+#include "registration/mesh.hpp"
+
 namespace mocapreg {
 
 struct EvaluateArgs {
-  std::string result, truth, mesh, mesh_units = "auto";
+  std::string result, truth, mesh;
+  registration::MeshReadOptions mesh_options;
 };
 
 int run_evaluate(const EvaluateArgs& args);

@@ -35,6 +35,12 @@ CLI::Option* add_named_option(CLI::App* cmd, const std::string& name, T& value, 
       ->default_str(to_name(value));
 }
 
+void add_mesh_units_option(CLI::App* cmd, registration::LengthUnit& units) {
+  add_named_option(
+      cmd, "--mesh-units", units, registration::length_unit_from_string,
+      [](registration::LengthUnit u) { return registration::to_string(u); }, "mesh length unit");
+}
+
 // The options both `register` and `demo` take: the method and its tuning, bound to the
 // library's own options (whose defaults they show, and which check them).
 void add_method_options(CLI::App* cmd, registration::RegistrationRequest& r) {
@@ -64,16 +70,7 @@ void add_method_options(CLI::App* cmd, registration::RegistrationRequest& r) {
       ->capture_default_str();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"mocapreg: unsupervised registration of motion-capture markers on a 3D mesh"};
-  app.require_subcommand(1);
-  int threads = 0;
-  app.add_option("--threads", threads, "OpenMP threads (0: all cores)")
-      ->check(CLI::NonNegativeNumber);
-
-  mocapreg::RegisterArgs reg;
+CLI::App* add_register_command(CLI::App& app, mocapreg::RegisterArgs& reg) {
   CLI::App* r = app.add_subcommand("register", "register one frame of a marker file on a mesh");
   registration::RegistrationRequest& req = reg.request;
   r->add_option("--mesh", req.mesh, "mesh file (OBJ, PLY, glTF, FBX, ...)")->required();
@@ -90,15 +87,15 @@ int main(int argc, char** argv) {
   r->add_option("--motion", req.motion, "AMC motion, frame-aligned with the marker file");
   r->add_option("--mesh-group", req.mesh_groups,
                 "restrict vertices to these face groups (repeatable)");
-  add_named_option(
-      r, "--mesh-units", req.mesh_units, registration::length_unit_from_string,
-      [](registration::LengthUnit u) { return registration::to_string(u); }, "mesh length unit");
+  add_mesh_units_option(r, req.mesh_units);
   r->add_option("--export-ply", reg.export_ply,
                 "PLY of the mesh with found (red) and prior (blue) points");
   add_method_options(r, req);
   r->add_flag("-q,--quiet", reg.quiet, "no progress on standard error");
+  return r;
+}
 
-  mocapreg::DemoArgs demo;
+CLI::App* add_demo_command(CLI::App& app, mocapreg::DemoArgs& demo) {
   CLI::App* d =
       app.add_subcommand("demo", "register generated bodies with ground truth; print accuracy");
   d->add_option("--vertices", demo.vertices, "vertices of the generated body")
@@ -111,16 +108,50 @@ int main(int argc, char** argv) {
               "the markers alone");
   add_method_options(d, demo.request);
   d->add_flag("-q,--quiet", demo.quiet, "no progress on standard error");
+  return d;
+}
 
-  mocapreg::EvaluateArgs eval;
+CLI::App* add_evaluate_command(CLI::App& app, mocapreg::EvaluateArgs& eval) {
   CLI::App* e = app.add_subcommand("evaluate", "errors of a RESULT.json against a truth file");
   e->add_option("result", eval.result, "RESULT.json")->required();
   e->add_option("--truth", eval.truth, "truth JSON {\"markers\": {\"CLAV\": vertex, ...}}")
       ->required();
   e->add_option("--mesh", eval.mesh, "the mesh the result refers to")->required();
-  e->add_option("--mesh-units", eval.mesh_units, "mesh length unit")
-      ->check(CLI::IsMember({"auto", "m", "dm", "cm", "mm"}));
+  add_mesh_units_option(e, eval.mesh_options.units);
+  return e;
+}
 
+// Runs `command`, turning what it throws into a message and an exit code.
+template <class F>
+int reporting_errors(F&& command) {
+  try {
+    return command();
+  } catch (const pgm::Error& err) {
+    std::cerr << "mocapreg: " << err.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "mocapreg: out of memory (an input asks for more than this machine has)\n";
+    return 2;
+  } catch (const std::exception& err) {
+    std::cerr << "mocapreg: internal error: " << err.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mocapreg: unsupervised registration of motion-capture markers on a 3D mesh"};
+  app.require_subcommand(1);
+  int threads = 0;
+  app.add_option("--threads", threads, "OpenMP threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  mocapreg::RegisterArgs reg;
+  const CLI::App* r = add_register_command(app, reg);
+  mocapreg::DemoArgs demo;
+  const CLI::App* d = add_demo_command(app, demo);
+  mocapreg::EvaluateArgs eval;
+  const CLI::App* e = add_evaluate_command(app, eval);
   std::string info_file, info_asf;
   CLI::App* i = app.add_subcommand("info", "summarise a C3D, TRC, CSV, ASF, AMC or mesh file");
   i->add_option("file", info_file, "the file")->required();
@@ -133,7 +164,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   if (threads > 0) omp_set_num_threads(threads);
-  try {
+  return reporting_errors([&] {
     if (*r) return mocapreg::run_register(reg);
     if (*d) return mocapreg::run_demo(demo);
     if (*e) return mocapreg::run_evaluate(eval);
@@ -141,15 +172,6 @@ int main(int argc, char** argv) {
       std::cout << registration::describe_file(info_file, info_asf);
       return 0;
     }
-  } catch (const pgm::Error& err) {
-    std::cerr << "mocapreg: " << err.what() << "\n";
-    return 2;
-  } catch (const std::bad_alloc&) {
-    std::cerr << "mocapreg: out of memory (an input asks for more than this machine has)\n";
-    return 2;
-  } catch (const std::exception& err) {
-    std::cerr << "mocapreg: internal error: " << err.what() << "\n";
     return 1;
-  }
-  return 1;
+  });
 }

@@ -1,5 +1,5 @@
 // The articulated method: its body model (segment_fit.hpp) against the generator's ground truth,
-// and the issue's targets on the demo's poses and seeds.
+// and the accuracy it is held to on the demo's poses and seeds.
 
 #include <gtest/gtest.h>
 
@@ -223,7 +223,7 @@ DemoRun run_demo_poses(unsigned seed, const RegistrationOptions& options, bool s
 }  // namespace
 
 TEST(ArticulatedDemo, MeetsTheTargetsOnTheDemoPoses) {
-  // Issue 5's bar, on the demo's seed and two more: median <= 15 mm, >= 85% within 20 mm, none
+  // The method's bar, on the demo's seed and two more: median <= 15 mm, >= 85% within 20 mm, none
   // beyond 50 mm, and a confidence whose ROC area for "error > 30 mm" is at least 0.85.
   for (unsigned seed : {1u, 2u, 3u}) {
     const DemoRun run = run_demo_poses(seed, RegistrationOptions{}, true);

@@ -57,7 +57,7 @@ TEST(MarkerSet, Cmu41IsTheDesignTable) {
 }
 
 TEST(MarkerSet, WaypointsFollowThePartTree) {
-  // Paths worked out by hand from the DESIGN.md table.
+  // Paths worked out by hand from the part tree of registration/data/cmu41.json.
   EXPECT_TRUE(waypoints("RELB", "RFIN").empty());  // one part: a straight line
   using V = std::vector<std::string>;
   EXPECT_EQ(waypoints("LELB", "CLAV"), (V{"LSHO"}));

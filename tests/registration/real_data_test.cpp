@@ -99,7 +99,7 @@ TEST_P(RealTrial, RegistersOntoTheBaseMesh) {
   EXPECT_GT(r.scale, 0.75);
   EXPECT_LT(r.scale, 1.3);
 
-  // Coarse regions (DESIGN.md 4: no ground truth here): heads high, feet low, sides right.
+  // Coarse regions (real data has no ground truth): heads high, feet low, sides right.
   int checked = 0, wrong = 0;
   std::string wrong_list;
   for (const PlacedMarker& m : r.markers) {
@@ -118,7 +118,7 @@ TEST_P(RealTrial, RegistersOntoTheBaseMesh) {
   }
   std::cout << GetParam() << " frame " << frame << ": " << r.markers.size() << " placed, scale "
             << r.scale << ", " << r.seconds << " s, out of region:" << wrong_list << "\n";
-  // The paper's method as written misplaces some distal markers on real data (issue 5); most
+  // The paper's method as written misplaces some distal markers on real data; most
   // land in the right region.
   EXPECT_LE(wrong, checked / 5) << wrong_list;
 }

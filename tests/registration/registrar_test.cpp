@@ -158,7 +158,7 @@ TEST(Registrar, MissingMarkersAreSkippedAndReported) {
 }
 
 TEST(Registrar, RestPoseWithRoughPriorsIsSane) {
-  // The only bar for the paper's method: the rest pose within 30 mm median.
+  // The one bar for the paper's method: the rest pose within 30 mm median.
   const auto& b = body();
   const Registration r =
       Registrar(b.mesh, all_vertices(b.mesh), MarkerSet::cmu41(), synth::rough_priors(b), paper())
