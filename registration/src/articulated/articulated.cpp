@@ -216,8 +216,9 @@ struct ArticulatedFit {
 
   // Rounds of fit and inference until no marker moves (after the second) or the limit; updates
   // placed.cand and `scale`, returns the rounds run and the last round's outcome.
-  int rounds(const SegmentFitter& fitter, const std::vector<FitSegment>& segments,
-             const pgm::SpanningTree& tree, double& scale, RoundOutcome& last) {
+  int rounds(const SegmentFitter& fitter, const pgm::SpanningTree& tree, double& scale,
+             RoundOutcome& last) {
+    const std::vector<FitSegment>& segments = fitter.segments();
     const double sigma = options.fit_sigma_frac * height, delta = options.fit_delta_frac * height;
     const std::size_t n = placed.size();
     std::vector<char> trunk_only(segments.size(), 1);
@@ -290,8 +291,7 @@ Registration register_articulated(const CandidateSurface& surface, const MarkerS
   const auto t0 = std::chrono::steady_clock::now();
   const double height = surface.height(), accept = options.fit_accept_frac * height;
   ArticulatedFit af(surface, set, frame, result, options, start.kernel);
-  const std::vector<FitSegment> segments =
-      fit_segments(set, af.placed, bones, height / result.scale);
+  std::vector<FitSegment> segments = fit_segments(set, af.placed, bones, height / result.scale);
   const pgm::SpanningTree tree = segment_tree(set, segments, af.placed);
   af.trunk_held = fit_trunk(set, result, af.fit_surface, result.scale, accept, af.placed);
 
@@ -299,14 +299,14 @@ Registration register_articulated(const CandidateSurface& surface, const MarkerS
   // fitted on the trunk's segments first, as the paper's limbs may be far off, and on all of
   // them after; the scale is searched again every round (as better candidates sharpen it),
   // always around the paper's estimate so that it cannot drift away round by round.
-  const SegmentFitter fitter(af.fit_surface, segments, af.placed.z,
+  const SegmentFitter fitter(af.fit_surface, std::move(segments), af.placed.z,
                              {accept, options.joint_weight, options.fit_scale_range});
   double scale = result.scale;
   const std::size_t n = af.placed.size();
   RoundOutcome last{std::vector<Eigen::Vector3d>(n, Eigen::Vector3d::Zero()),
                     std::vector<int>(n, 0), std::vector<double>(n, 0.0),
                     std::vector<double>(n, 0.0)};
-  const int rounds = af.rounds(fitter, segments, tree, scale, last);
+  const int rounds = af.rounds(fitter, tree, scale, last);
 
   for (std::size_t k = 0; k < n; ++k) {
     PlacedMarker& m = result.markers[k];

@@ -67,12 +67,7 @@ struct SegmentFitter::Active {
 
 SegmentFitter::SegmentFitter(const FitSurface& surface, std::vector<FitSegment> segments,
                              const std::vector<Eigen::Vector3d>& z, SegmentFitOptions options)
-    : surface_(surface.points),
-      normals_(surface.normals),
-      nearest_(surface.index),
-      segments_(std::move(segments)),
-      z_(z),
-      options_(options) {}
+    : surface_(surface), segments_(std::move(segments)), z_(z), options_(options) {}
 
 SegmentMap SegmentFitter::local_fit(SegmentMap map, const std::vector<int>& slots,
                                     double scale) const {
@@ -80,7 +75,7 @@ SegmentMap SegmentFitter::local_fit(SegmentMap map, const std::vector<int>& slot
     Eigen::Vector3d step = Eigen::Vector3d::Zero();
     for (int k : slots) {
       const Eigen::Vector3d p = map(z_[std::size_t(k)], scale);
-      step += surface_.row(nearest_.nearest(p)).transpose() - p;
+      step += surface_.points.row(surface_.nearest(p)).transpose() - p;
     }
     step /= double(slots.size());
     map.template_centre += step;
@@ -100,12 +95,12 @@ Eigen::Vector3d SegmentFitter::best_placement(const SegmentMap& map, const std::
     rel.push_back(map(z_[std::size_t(slots[a])], scale) - first);
   double best = INFINITY;
   Eigen::Vector3d best_shift = Eigen::Vector3d::Zero();
-  for (Eigen::Index v = 0; v < surface_.rows(); ++v) {
-    const Eigen::Vector3d p = surface_.row(v).transpose();
+  for (Eigen::Index v = 0; v < surface_.points.rows(); ++v) {
+    const Eigen::Vector3d p = surface_.points.row(v).transpose();
     double score = std::pow(kPlacementPull * (p - first).norm(), 2);
     for (std::size_t a = 0; a < rel.size() && score < best; ++a)
-      score +=
-          (surface_.row(nearest_.nearest(p + rel[a])).transpose() - (p + rel[a])).squaredNorm();
+      score += (surface_.points.row(surface_.nearest(p + rel[a])).transpose() - (p + rel[a]))
+                   .squaredNorm();
     if (score < best) {
       best = score;
       best_shift = p - first;
@@ -135,7 +130,7 @@ std::optional<Eigen::Matrix3d> SegmentFitter::rotation_about(
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     for (const auto& v : a) {
       const Eigen::Vector3d p = pivot_t + best.transpose() * v;
-      H += v * (surface_.row(nearest_.nearest(p)).transpose() - pivot_t).transpose();
+      H += v * (surface_.points.row(surface_.nearest(p)).transpose() - pivot_t).transpose();
     }
     const Eigen::Matrix3d next = *kabsch_rotation(H, 0.0, KabschProduct::Transposed);
     if ((next - best).norm() < 1e-9) break;
@@ -156,7 +151,7 @@ Eigen::Matrix3d SegmentFitter::grid_turn(const std::vector<Eigen::Vector3d>& a,
     double sum = price * angle * angle;
     for (std::size_t i = 0; i < a.size(); ++i) {
       const Eigen::Vector3d p = pivot_t + R.transpose() * a[i];
-      sum += (surface_.row(nearest_.nearest(p)).transpose() - p).squaredNorm() +
+      sum += (surface_.points.row(surface_.nearest(p)).transpose() - p).squaredNorm() +
              kTurnPull * kTurnPull * (p - now[i]).squaredNorm();
     }
     return sum;
@@ -224,7 +219,7 @@ double SegmentFitter::joint_icp(Active& act, double scale) const {
     bool moved = false;
     for (std::size_t i = 0; i < na; ++i)
       for (std::size_t a = 0; a < mapped[i].size(); ++a) {
-        const int t = nearest_.nearest(mapped[i][a]);
+        const int t = surface_.nearest(mapped[i][a]);
         moved = moved || t != target[i][a];
         target[i][a] = t;
       }
@@ -243,7 +238,7 @@ bool SegmentFitter::refit_g(Active& act, const std::vector<std::vector<int>>& ta
   const std::size_t na = act.seg.size();
   std::vector<std::vector<Eigen::Vector3d>> x(na);
   for (std::size_t i = 0; i < na; ++i)
-    for (int t : target[i]) x[i].push_back(surface_.row(t).transpose());
+    for (int t : target[i]) x[i].push_back(surface_.points.row(t).transpose());
   const auto G = fit_g(act.seg, x);
   if (!G) return false;
   act.G = G;
@@ -268,10 +263,10 @@ void SegmentFitter::shift_step(Active& act, const Points& mapped,
     const auto o = Eigen::Index(3 * i);
     A.block<3, 3>(o, o) += lambda * Eigen::Matrix3d::Identity();
     for (std::size_t a = 0; a < mapped[i].size(); ++a) {
-      const Eigen::Vector3d n = normals_.row(target[i][a]).transpose();
+      const Eigen::Vector3d n = surface_.normals.row(target[i][a]).transpose();
       const Eigen::Matrix3d H = n * n.transpose() + point_share * Eigen::Matrix3d::Identity();
       A.block<3, 3>(o, o) += H;
-      rhs.segment<3>(o) += H * (surface_.row(target[i][a]).transpose() - mapped[i][a]);
+      rhs.segment<3>(o) += H * (surface_.points.row(target[i][a]).transpose() - mapped[i][a]);
     }
   }
   for (const auto& j : act.joints) {
@@ -298,8 +293,8 @@ double SegmentFitter::misfit(const Active& act, const Points& mapped, double sca
   double misfit = 0.0;
   for (std::size_t i = 0; i < act.seg.size(); ++i)
     for (const Eigen::Vector3d& p : mapped[i]) {
-      const int t = nearest_.nearest(p);
-      const double d = normals_.row(t).dot(p - surface_.row(t).transpose());
+      const int t = surface_.nearest(p);
+      const double d = surface_.normals.row(t).dot(p - surface_.points.row(t).transpose());
       misfit += std::min(d * d, cap);
     }
   for (std::size_t j = 0; j < act.joints.size(); ++j)
@@ -385,7 +380,7 @@ std::optional<SegmentMap> SegmentFitter::start_map(std::size_t g, int pe,
     map.template_centre = act.maps[std::size_t(pe)](map.frame_centre, scale);
   } else if (seg.bone) {
     map = local_fit(map, seg.members, scale);
-    if (surface_rms({surface_, normals_, nearest_}, map, z_, seg.members, scale) > options_.accept)
+    if (surface_rms(surface_, map, z_, seg.members, scale) > options_.accept)
       map.template_centre = best_placement(map, seg.members, scale);
   }
   return map;
@@ -468,12 +463,12 @@ SegmentFitter::Fit SegmentFitter::finish(const Active& act, double scale) const 
     const std::vector<int>& members = segments_[g].members;
     for (int k : members) {
       const Eigen::Vector3d p = act.maps[i](z_[std::size_t(k)], out.scale);
-      const Eigen::Vector3d nv = normals_.row(nearest_.nearest(p)).transpose();
+      const Eigen::Vector3d nv = surface_.normals.row(surface_.nearest(p)).transpose();
       held[i] += nv * nv.transpose();
     }
     out.hold[g] = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(held[i]).eigenvalues()(0) /
                   double(members.size());
-    out.rms[g] = surface_rms({surface_, normals_, nearest_}, act.maps[i], z_, members, out.scale);
+    out.rms[g] = surface_rms(surface_, act.maps[i], z_, members, out.scale);
     if (out.rms[g] <= options_.accept) out.maps[g] = act.maps[i];
   }
   return out;

@@ -62,6 +62,8 @@ class SegmentFitter {
   SegmentFitter(const FitSurface& surface, std::vector<FitSegment> segments,
                 const std::vector<Eigen::Vector3d>& z, SegmentFitOptions options);
 
+  const std::vector<FitSegment>& segments() const { return segments_; }
+
   struct Fit {
     std::vector<std::optional<SegmentMap>> maps;  // per segment; nullopt when it does not fit
     std::vector<double> rms;  // per segment: its markers' RMS distance to the surface, or inf
@@ -114,9 +116,7 @@ class SegmentFitter {
   double misfit(const Active& act, const Points& mapped, double scale) const;
   static Eigen::Vector3d gap(const Active& act, std::size_t joint, double scale);
 
-  const Eigen::MatrixX3d& surface_;
-  const Eigen::MatrixX3d& normals_;
-  const VertexIndex& nearest_;
+  FitSurface surface_;
   std::vector<FitSegment> segments_;
   const std::vector<Eigen::Vector3d>& z_;
   SegmentFitOptions options_;
