@@ -1,9 +1,12 @@
-// One frame of 41 CMU markers registered on the generated 24,000-vertex body (the "under 5 s"
-// target of issues 4 and 5): the whole Registrar::run by the paper's method and the articulated
-// one, and its parts as counters (the paper's steps, the articulated fit, the rest).
+// One frame of 41 CMU markers registered on the generated 24,000-vertex body (the targets: under
+// 2 s a frame, 10 frames under 10 s): the whole Registrar::run by the paper's method, the
+// articulated one and the body fit, and its parts as counters (the paper's steps, the fit, the
+// rest); and a walking trial of 10 frames registered and fused.
 
 #include <benchmark/benchmark.h>
 
+#include "registration/fusion.hpp"
+#include "registration/job.hpp"
 #include "registration/registrar.hpp"
 #include "registration/synth.hpp"
 
@@ -43,7 +46,7 @@ void BM_RegisterFrame(benchmark::State& state, Method method, const std::string&
   const double n = double(state.iterations());
   state.counters["vertices"] = double(b.mesh.num_vertices());
   state.counters["steps_s"] = steps / n;  // the paper's steps (tree BP and potentials)
-  state.counters["fit_s"] = fit / n;      // the articulated fit, when that is the method
+  state.counters["fit_s"] = fit / n;      // the articulated fit or the body fit
   state.counters["other_s"] = (total - steps - fit) / n;
   state.counters["messages"] = double(messages) / n;
 }
@@ -61,6 +64,27 @@ REGISTER_FRAME(articulated_rest_skeleton, Method::Articulated, "rest", true);
 REGISTER_FRAME(articulated_walk_skeleton, Method::Articulated, "walk", true);
 REGISTER_FRAME(articulated_crouch_skeleton, Method::Articulated, "crouch", true);
 REGISTER_FRAME(articulated_walk_markers_only, Method::Articulated, "walk", false);
+REGISTER_FRAME(bodyfit_rest, Method::BodyFit, "rest", false);
+REGISTER_FRAME(bodyfit_walk, Method::BodyFit, "walk", false);
+REGISTER_FRAME(bodyfit_crouch, Method::BodyFit, "crouch", false);
+
+// Ten frames of a walking cycle, markers only, by the default method, each registered and then
+// fused into one vertex per marker (mocapreg register --frames).
+void BM_TenFramesFused(benchmark::State& state) {
+  const synth::SyntheticBody& b = body();
+  const Registrar reg(b.mesh, vertices_of_groups(b.mesh, {}), MarkerSet::cmu41(),
+                      synth::rough_priors(b));
+  const MarkerTrial trial = synth::make_trial(b, synth::walk_cycle(b, 10));
+  for (auto _ : state) {
+    std::vector<Registration> frames;
+    for (std::size_t f = 0; f < trial.num_frames(); ++f) frames.push_back(reg.run(trial.frame(f)));
+    const Registration fused =
+        fuse_registrations(frames, b.mesh.V, kFusionAgreement * reg.height());
+    benchmark::DoNotOptimize(fused.markers.data());
+  }
+  state.counters["frames"] = 10;
+}
+BENCHMARK(BM_TenFramesFused)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 

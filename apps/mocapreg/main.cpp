@@ -16,69 +16,88 @@
 
 namespace {
 
-// The options both `register` and `demo` take: the method and its tuning.
-void add_method_options(CLI::App* cmd, mocapreg::MethodArgs& m) {
-  cmd->add_option("--method", m.method, "registration method")
-      ->check(CLI::IsMember({"paper", "articulated", "bodyfit"}))
+// An option read by one of the library's from_string functions, which also says what is wrong
+// with a bad value; its default is the value's to_string.
+template <class T, class Parse, class Name>
+CLI::Option* add_named_option(CLI::App* cmd, const std::string& name, T& value, Parse parse,
+                              Name to_name, const std::string& help) {
+  const auto check = [parse](std::string& text) {
+    try {
+      parse(text);
+      return std::string();
+    } catch (const pgm::Error& e) {
+      return std::string(e.what());
+    }
+  };
+  return cmd
+      ->add_option_function<std::string>(
+          name, [&value, parse](const std::string& text) { value = parse(text); }, help)
+      ->check(CLI::Validator(check, ""))
+      ->default_str(to_name(value));
+}
+
+void add_mesh_units_option(CLI::App* cmd, registration::LengthUnit& units) {
+  add_named_option(
+      cmd, "--mesh-units", units, registration::length_unit_from_string,
+      [](registration::LengthUnit u) { return registration::to_string(u); }, "mesh length unit");
+}
+
+// The options both `register` and `demo` take: the method and its tuning, bound to the
+// library's own options (whose defaults they show, and which check them).
+void add_method_options(CLI::App* cmd, registration::RegistrationRequest& r) {
+  using namespace registration;
+  RegistrationOptions& o = r.options;
+  add_named_option(
+      cmd, "--method", o.method, method_from_string, [](Method m) { return to_string(m); },
+      "registration method: auto (articulated with a skeleton, else bodyfit), paper, "
+      "articulated or bodyfit");
+  cmd->add_option("--marker-set", r.marker_set, "marker set JSON (default: built-in CMU41)");
+  cmd->add_option("--delta-frac", o.paper.delta_frac,
+                  "eq. 2 delta as a fraction of the mesh height")
       ->capture_default_str();
-  cmd->add_option("--marker-set", m.marker_set, "marker set JSON (default: built-in CMU41)");
-  cmd->add_option("--delta-frac", m.delta_frac, "eq. 2 delta as a fraction of the mesh height")
-      ->check(CLI::PositiveNumber)
+  cmd->add_option("--sigma-frac", o.paper.sigma_frac,
+                  "eq. 1 sigma as a fraction of the mesh height")
       ->capture_default_str();
-  cmd->add_option("--sigma-frac", m.sigma_frac, "eq. 1 sigma as a fraction of the mesh height")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd->add_option("--kernel", m.kernel, "message kernel")
-      ->check(CLI::IsMember({"auto", "reference", "dense_simd", "spatial", "separable"}))
-      ->capture_default_str();
-  cmd->add_option("--marker-offset", m.marker_offset,
+  add_named_option(
+      cmd, "--kernel", o.paper.kernel, pgm::message_kernel_from_string,
+      [](pgm::MessageKernel k) { return pgm::to_string(k); }, "message kernel");
+  cmd->add_option("--marker-offset", o.articulated.marker_offset,
                   "articulated: how far markers sit off the skin, metres of the subject")
-      ->check(CLI::Range(0.0, 0.1))
       ->capture_default_str();
-  cmd->add_option("--joint-weight", m.joint_weight,
+  cmd->add_option("--joint-weight", o.articulated.joint_weight,
                   "articulated: pull holding segments together at their joints (0: none)")
-      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  cmd->add_option("--scale-range", m.scale_range,
+  cmd->add_option("--scale-range", o.articulated.fit_scale_range,
                   "articulated: search the scale within this fraction of step 1's (0: keep it)")
-      ->check(CLI::Range(0.0, 0.5))
       ->capture_default_str();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"mocapreg: unsupervised registration of motion-capture markers on a 3D mesh"};
-  app.require_subcommand(1);
-  int threads = 0;
-  app.add_option("--threads", threads, "OpenMP threads (0: all cores)")
-      ->check(CLI::NonNegativeNumber);
-
-  mocapreg::RegisterArgs reg;
+CLI::App* add_register_command(CLI::App& app, mocapreg::RegisterArgs& reg) {
   CLI::App* r = app.add_subcommand("register", "register one frame of a marker file on a mesh");
-  r->add_option("--mesh", reg.mesh, "mesh file (OBJ, PLY, glTF, FBX, ...)")->required();
-  r->add_option("--markers", reg.markers, "marker file (C3D, TRC, CSV)")->required();
-  r->add_option("--priors", reg.priors, "JSON {\"CLAV\": vertex, ...}: first-step priors")
+  registration::RegistrationRequest& req = reg.request;
+  r->add_option("--mesh", req.mesh, "mesh file (OBJ, PLY, glTF, FBX, ...)")->required();
+  r->add_option("--markers", req.markers, "marker file (C3D, TRC, CSV)")->required();
+  r->add_option("--priors", req.priors, "JSON {\"CLAV\": vertex, ...}: first-step priors")
       ->required();
   r->add_option("-o,--output", reg.output, "RESULT.json to write")->required();
-  r->add_option("--frame", reg.frame, "0-based frame index, or 'auto' (least limb flexion)")
+  r->add_option("--frame", req.frame, "0-based frame index, or 'auto' (least limb flexion)")
       ->capture_default_str();
-  r->add_option("--frames", reg.frames,
+  r->add_option("--frames", req.frames,
                 "A:B:STEP: register frames A, A+STEP, ... before B (0-based) and fuse them; "
                 "auto:N: the N frames whose poses differ most");
-  r->add_option("--skeleton", reg.skeleton, "ASF skeleton (with --motion): bone rotations as M_p");
-  r->add_option("--motion", reg.motion, "AMC motion, frame-aligned with the marker file");
-  r->add_option("--mesh-group", reg.mesh_groups,
+  r->add_option("--skeleton", req.skeleton, "ASF skeleton (with --motion): bone rotations as M_p");
+  r->add_option("--motion", req.motion, "AMC motion, frame-aligned with the marker file");
+  r->add_option("--mesh-group", req.mesh_groups,
                 "restrict vertices to these face groups (repeatable)");
-  r->add_option("--mesh-units", reg.mesh_units, "mesh length unit")
-      ->check(CLI::IsMember({"auto", "m", "dm", "cm", "mm"}))
-      ->capture_default_str();
+  add_mesh_units_option(r, req.mesh_units);
   r->add_option("--export-ply", reg.export_ply,
                 "PLY of the mesh with found (red) and prior (blue) points");
-  add_method_options(r, reg.method);
+  add_method_options(r, req);
   r->add_flag("-q,--quiet", reg.quiet, "no progress on standard error");
+  return r;
+}
 
-  mocapreg::DemoArgs demo;
+CLI::App* add_demo_command(CLI::App& app, mocapreg::DemoArgs& demo) {
   CLI::App* d =
       app.add_subcommand("demo", "register generated bodies with ground truth; print accuracy");
   d->add_option("--vertices", demo.vertices, "vertices of the generated body")
@@ -89,19 +108,12 @@ int main(int argc, char** argv) {
   d->add_flag("--skeleton,!--no-skeleton", demo.skeleton,
               "register with the generated skeleton's motion (bone rotations; default) or from "
               "the markers alone");
-  add_method_options(d, demo.method);
+  add_method_options(d, demo.request);
   d->add_flag("-q,--quiet", demo.quiet, "no progress on standard error");
+  return d;
+}
 
-  mocapreg::EvaluateArgs eval;
-  CLI::App* e = app.add_subcommand("evaluate", "errors of a RESULT.json against a truth file");
-  e->add_option("result", eval.result, "RESULT.json")->required();
-  e->add_option("--truth", eval.truth, "truth JSON {\"markers\": {\"CLAV\": vertex, ...}}")
-      ->required();
-  e->add_option("--mesh", eval.mesh, "the mesh the result refers to")->required();
-  e->add_option("--mesh-units", eval.mesh_units, "mesh length unit")
-      ->check(CLI::IsMember({"auto", "m", "dm", "cm", "mm"}));
-
-  mocapreg::SuiteArgs suite;
+CLI::App* add_suite_command(CLI::App& app, mocapreg::SuiteArgs& suite) {
   CLI::App* s = app.add_subcommand(
       "suite", "evaluate on subjects the project did not make (MakeHuman shapes, CMU trials)");
   s->add_option("--data", suite.data, "the shared data folder")->capture_default_str();
@@ -114,10 +126,55 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   s->add_flag("--real,!--no-real", suite.real, "also the real CMU trials");
   s->add_flag("--compare,!--no-compare", suite.compare, "also the paper's method");
-  s->add_flag("--per-case", suite.per_case, "a row per case");
-  add_method_options(s, suite.method);
+  s->add_flag("--per-case", suite.per_case, "a row and the marker errors per case");
+  add_method_options(s, suite.request);
   s->add_flag("-q,--quiet", suite.quiet, "no progress on standard error");
+  return s;
+}
 
+CLI::App* add_evaluate_command(CLI::App& app, mocapreg::EvaluateArgs& eval) {
+  CLI::App* e = app.add_subcommand("evaluate", "errors of a RESULT.json against a truth file");
+  e->add_option("result", eval.result, "RESULT.json")->required();
+  e->add_option("--truth", eval.truth, "truth JSON {\"markers\": {\"CLAV\": vertex, ...}}")
+      ->required();
+  e->add_option("--mesh", eval.mesh, "the mesh the result refers to")->required();
+  add_mesh_units_option(e, eval.mesh_options.units);
+  return e;
+}
+
+// Runs `command`, turning what it throws into a message and an exit code.
+template <class F>
+int reporting_errors(F&& command) {
+  try {
+    return command();
+  } catch (const pgm::Error& err) {
+    std::cerr << "mocapreg: " << err.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "mocapreg: out of memory (an input asks for more than this machine has)\n";
+    return 2;
+  } catch (const std::exception& err) {
+    std::cerr << "mocapreg: internal error: " << err.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mocapreg: unsupervised registration of motion-capture markers on a 3D mesh"};
+  app.require_subcommand(1);
+  int threads = 0;
+  app.add_option("--threads", threads, "OpenMP threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  mocapreg::RegisterArgs reg;
+  const CLI::App* r = add_register_command(app, reg);
+  mocapreg::DemoArgs demo;
+  const CLI::App* d = add_demo_command(app, demo);
+  mocapreg::EvaluateArgs eval;
+  const CLI::App* e = add_evaluate_command(app, eval);
+  mocapreg::SuiteArgs suite;
+  const CLI::App* s = add_suite_command(app, suite);
   std::string info_file, info_asf;
   CLI::App* i = app.add_subcommand("info", "summarise a C3D, TRC, CSV, ASF, AMC or mesh file");
   i->add_option("file", info_file, "the file")->required();
@@ -130,7 +187,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   if (threads > 0) omp_set_num_threads(threads);
-  try {
+  return reporting_errors([&] {
     if (*r) return mocapreg::run_register(reg);
     if (*d) return mocapreg::run_demo(demo);
     if (*e) return mocapreg::run_evaluate(eval);
@@ -139,15 +196,6 @@ int main(int argc, char** argv) {
       std::cout << registration::describe_file(info_file, info_asf);
       return 0;
     }
-  } catch (const pgm::Error& err) {
-    std::cerr << "mocapreg: " << err.what() << "\n";
-    return 2;
-  } catch (const std::bad_alloc&) {
-    std::cerr << "mocapreg: out of memory (an input asks for more than this machine has)\n";
-    return 2;
-  } catch (const std::exception& err) {
-    std::cerr << "mocapreg: internal error: " << err.what() << "\n";
     return 1;
-  }
-  return 1;
+  });
 }

@@ -51,12 +51,12 @@ void row(const std::string& label, const std::string& method, const Pooled& p) {
               s.max_mm, p.frames ? p.seconds / double(p.frames) : 0.0, auc(p));
 }
 
-void run_method(const BaseBody& base, const SuiteArgs& args, const std::string& method) {
-  MethodArgs m = args.method;
-  m.method = method;
+void run_method(const BaseBody& base, const SuiteArgs& args, Method method_value) {
+  const std::string method = to_string(method_value);
   SuiteOptions o;
   o.half = args.half == "dev" ? Half::Development : Half::Test;
-  o.registration = registration_options(m);
+  o.registration = args.request.options;
+  o.registration.method = method_value;
   o.trial_frames = args.trial_frames;
   if (!args.quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
   const SuiteReport report = run_subject_suite(base, o);
@@ -127,8 +127,9 @@ int run_suite(const SuiteArgs& args) {
       "it; real trials against the landmarks)\n",
       args.half.c_str(), args.data.c_str());
   header();
-  run_method(base, args, args.method.method);
-  if (args.compare && args.method.method != "paper") run_method(base, args, "paper");
+  const Method method = args.request.options.method;
+  run_method(base, args, method);
+  if (args.compare && method != Method::Paper) run_method(base, args, Method::Paper);
   return 0;
 }
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "register_command.hpp"
+#include "registration/job.hpp"
 
 namespace mocapreg {
 
@@ -15,7 +15,8 @@ struct SuiteArgs {
   bool real = true;       // also the real CMU trials
   bool compare = true;    // also --method paper
   bool per_case = false;  // a row per case too
-  MethodArgs method;
+  registration::RegistrationRequest
+      request;  // the method and its options (the marker set is CMU41)
   bool quiet = false;
 };
 

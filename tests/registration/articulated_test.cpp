@@ -1,17 +1,17 @@
 // The articulated method: its body model (segment_fit.hpp) against the generator's ground truth,
-// and the issue's targets on the demo's poses and seeds.
+// and the accuracy it is held to on the demo's poses and seeds.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <iostream>
 
+#include "articulated/segment_fit.hpp"
 #include "pgm/error.hpp"
 #include "registration/evaluate.hpp"
 #include "registration/fusion.hpp"
 #include "registration/registrar.hpp"
 #include "registration/synth.hpp"
-#include "segment_fit.hpp"
 
 using namespace registration;
 
@@ -76,8 +76,11 @@ struct FitWorld {
     detail::SegmentFitOptions o;
     o.accept = accept;
     o.joint_weight = joint_weight;
-    return detail::SegmentFitter(Q, N, *nearest, MarkerSet::cmu41().segments(), members, z, bones,
-                                 joints, o);
+    std::vector<detail::FitSegment> segments;
+    for (std::size_t g = 0; g < members.size(); ++g)
+      segments.push_back(
+          {MarkerSet::cmu41().segments()[g].parent, members[g], bones[g], joints[g]});
+    return detail::SegmentFitter({Q, N, *nearest}, std::move(segments), z, o);
   }
   // The largest distance from a marker's mapped frame position to its true offset point, over
   // the segments but `skip`.
@@ -220,7 +223,7 @@ DemoRun run_demo_poses(unsigned seed, const RegistrationOptions& options, bool s
 }  // namespace
 
 TEST(ArticulatedDemo, MeetsTheTargetsOnTheDemoPoses) {
-  // Issue 5's bar, on the demo's seed and two more: median <= 15 mm, >= 85% within 20 mm, none
+  // The method's bar, on the demo's seed and two more: median <= 15 mm, >= 85% within 20 mm, none
   // beyond 50 mm, and a confidence whose ROC area for "error > 30 mm" is at least 0.85.
   for (unsigned seed : {1u, 2u, 3u}) {
     const DemoRun run = run_demo_poses(seed, RegistrationOptions{}, true);

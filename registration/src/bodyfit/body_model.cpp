@@ -1,8 +1,9 @@
 #include "body_model.hpp"
 
+#include "fit/procrustes.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 
@@ -28,19 +29,9 @@ Mat exp_rotation(const Vec& w) {
   return angle > 0.0 ? Mat(Eigen::AngleAxisd(angle, w / angle)) : Mat::Identity();
 }
 
-// The rotation R minimising sum |R a_i - b_i|^2 (centred point sets); identity when degenerate.
-Mat rotation_fit(const std::vector<Vec>& a, const std::vector<Vec>& b) {
-  Mat H = Mat::Zero();
-  for (std::size_t i = 0; i < a.size(); ++i) H += b[i] * a[i].transpose();
-  const Eigen::JacobiSVD<Mat> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat D = Mat::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1.0;
-  return svd.matrixU() * D * svd.matrixV().transpose();
-}
-
 class Fitter {
  public:
-  Fitter(const BodyFitInput& in, const BodyFitOptions& o) : in_(in), o_(o) {
+  Fitter(const BodyFitInput& in, const BodyModelWeights& o) : in_(in), o_(o) {
     const std::size_t n_seg = in.segments->size();
     maps_.resize(n_seg);
     parent_joints_.resize(n_seg);
@@ -58,10 +49,12 @@ class Fitter {
   }
 
  private:
-  const Eigen::MatrixX3d& P() const { return *in_.surface; }
-  const Eigen::MatrixX3d& N() const { return *in_.normals; }
+  const Eigen::MatrixX3d& P() const { return in_.surface->positions(); }
+  const Eigen::MatrixX3d& N() const { return in_.surface->normals(); }
+  // The candidate state nearest to x, and a state's point moved out by the marker offset.
+  int nearest(const Vec& x) const { return in_.surface->state_of(in_.surface->nearest(x)); }
   Vec q(int row) const { return P().row(row).transpose() + offset_ * N().row(row).transpose(); }
-  Vec nearest_q(const Vec& x) const { return q(in_.nearest->nearest(x)); }
+  Vec nearest_q(const Vec& x) const { return q(nearest(x)); }
 
   // The active joints to a segment's parent (parent active too).
   std::vector<const FitJoint*> joints_of(std::size_t g) const {
@@ -98,7 +91,9 @@ class Fitter {
         a.push_back(zs[i] - zc), b.push_back(xs[i] - xc);
         za += a.back().squaredNorm(), xb += b.back().squaredNorm();
       }
-      whole.rotation = rotation_fit(a, b);
+      Mat H = Mat::Zero();
+      for (std::size_t i = 0; i < a.size(); ++i) H += b[i] * a[i].transpose();
+      whole.rotation = *kabsch_rotation(H, 0.0);
       if (za > 0.0 && xb > 0.0) whole.log_scale = 0.5 * std::log(xb / za);
       whole.frame_centre = zc;
       whole.template_centre = xc;
@@ -230,20 +225,6 @@ class Fitter {
     return best;
   }
 
-  // The segment's axis on the template: from its joint with the parent to its markers' centre
-  // (zero without a joint).
-  Vec axis(std::size_t seg) const {
-    const auto joints = joints_of(seg);
-    if (joints.empty() || in_.members[seg].empty()) return Vec::Zero();
-    const SegmentSimilarity& m = *maps_[seg];
-    Vec centre = Vec::Zero(), pivot = Vec::Zero();
-    for (int k : in_.members[seg])
-      centre += m(in_.z[std::size_t(k)]) / double(in_.members[seg].size());
-    for (const FitJoint* j : joints) pivot += m(j->point) / double(joints.size());
-    const Vec d = centre - pivot;
-    return d.norm() > 1e-6 ? Vec(d.normalized()) : Vec::Zero();
-  }
-
   // Unknowns: per active segment (turn w, shift d, log-scale), then the offset.
   struct Layout {
     std::vector<int> entry;  // per segment: first unknown, or -1
@@ -294,7 +275,7 @@ class Fitter {
       cols.push_back(off);
       for (int k : in_.members[seg]) {
         const Vec z = in_.z[std::size_t(k)], x = m(z);
-        const int row = in_.nearest->nearest(x);
+        const int row = nearest(x);
         const Vec n = N().row(row).transpose(), target = q(row);
         const Eigen::Matrix<double, 3, 7> Jp = point_jacobian(m, z);
         // Point to plane, robustly weighted.
@@ -342,15 +323,10 @@ class Fitter {
       J.block<3, 3>(0, 7) = -Mat::Identity();
       J(3, 6) = 1.0;
       J(3, 13) = -1.0;
-      // The turn about the segment's own axis (which its few markers hardly fix) is held more
-      // firmly than a bend.
-      const Vec a = axis(seg);
-      const Mat W = o_.pose_weight * Mat::Identity() +
-                    (o_.twist_weight - o_.pose_weight) * (a * a.transpose());
       Eigen::VectorXd r(4);
-      r.head<3>() = W * log_rotation(m.rotation * pm.rotation.transpose());
+      r.head<3>() = o_.pose_weight * log_rotation(m.rotation * pm.rotation.transpose());
       r(3) = o_.scale_weight * (m.log_scale - pm.log_scale);
-      J.topRows(3) = W * J.topRows(3);
+      J.topRows(3) *= o_.pose_weight;
       J.row(3) *= o_.scale_weight;
       add(J, both, r, 1.0);
     }
@@ -392,7 +368,7 @@ class Fitter {
             gap, ((*maps_[seg])(j->point) - (*maps_[std::size_t(j->parent)])(j->point)).norm());
       for (int k : in_.members[seg]) {
         const Vec x = (*maps_[seg])(in_.z[std::size_t(k)]);
-        const int row = in_.nearest->nearest(x);
+        const int row = nearest(x);
         const double r = std::abs(N().row(row).dot(x - q(row)));
         sum[std::size_t(k)] += x;
         ++count[std::size_t(k)];
@@ -408,7 +384,7 @@ class Fitter {
   }
 
   const BodyFitInput& in_;
-  const BodyFitOptions& o_;
+  const BodyModelWeights& o_;
   std::vector<std::optional<SegmentSimilarity>> maps_;
   std::vector<std::vector<std::size_t>> parent_joints_;
   double offset_ = 0.0;
@@ -418,7 +394,7 @@ class Fitter {
 
 }  // namespace
 
-BodyFit fit_body(const BodyFitInput& in, const BodyFitOptions& options) {
+BodyFit fit_body(const BodyFitInput& in, const BodyModelWeights& options) {
   return Fitter(in, options).run();
 }
 

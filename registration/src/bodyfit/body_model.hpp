@@ -18,17 +18,18 @@
 #include <vector>
 
 #include "registration/marker_set.hpp"
-#include "registration/mesh.hpp"
+#include "registration/surface.hpp"
 
 namespace registration::detail {
 
-struct BodyFitOptions {
+// The fit's weights. The defaults were chosen on the development half of the subjects suite
+// (subjects.hpp): MakeHuman's shapes and poses, none of the test half's.
+struct BodyModelWeights {
   double marker_offset = 0.011;     // metres: the fitted offset starts here, pulled weakly to it
   double robust_scale = 0.02;       // metres: Cauchy scale of a marker's surface residual
   double point_share = 0.05;        // point-to-point share beside point to plane
   double joint_weight = 1.0;        // a joint's pull against one marker's surface fit
   double pose_weight = 0.05;        // metres of misfit per radian of bend against the parent
-  double twist_weight = 0.03;       // the same for a turn about the segment's own axis
   double scale_weight = 0.05;       // metres of misfit per unit of log-scale difference
   double root_scale_weight = 0.2;   // the same for a root segment against the starting scale
   double offset_weight = 0.5;       // against the marker-offset's start
@@ -47,13 +48,11 @@ struct FitJoint {
 };
 
 struct BodyFitInput {
-  const Eigen::MatrixX3d* surface = nullptr;  // candidate positions (template), one row each
-  const Eigen::MatrixX3d* normals = nullptr;  // their unit normals
-  const VertexIndex* nearest = nullptr;       // over exactly those rows (row numbering)
+  const CandidateSurface* surface = nullptr;
   const std::vector<SegmentDef>* segments = nullptr;
   std::vector<std::vector<int>> members;  // per segment: its present markers, as slots
   std::vector<Eigen::Vector3d> z;         // per slot: the frame position
-  std::vector<int> start;                 // per slot: a candidate row to start from
+  std::vector<int> start;                 // per slot: a candidate state to start from
   std::vector<char> trusted_start;        // per slot: its start is a prior-marker answer
   std::vector<FitJoint> joints;
   double scale = 1.0;  // template length per frame length, to start
@@ -77,6 +76,6 @@ struct BodyFit {
   int iterations = 0;
 };
 
-BodyFit fit_body(const BodyFitInput& in, const BodyFitOptions& options);
+BodyFit fit_body(const BodyFitInput& in, const BodyModelWeights& weights);
 
 }  // namespace registration::detail

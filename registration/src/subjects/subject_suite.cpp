@@ -5,13 +5,11 @@
 
 #include "registration/frame_choice.hpp"
 #include "registration/fusion.hpp"
+#include "registration/job.hpp"
 #include "registration/subjects.hpp"
 
 namespace registration {
 namespace {
-
-// Two frames' vertices agree within this share of the height when fused (as mocapreg does).
-constexpr double kFuseAgreeFrac = 0.012;
 
 CaseErrors score(const std::string& name, const Registration& r,
                  const std::map<std::string, int>& truth, const Eigen::MatrixX3d& V,
@@ -96,7 +94,7 @@ SuiteReport run_subject_suite(const BaseBody& base, const SuiteOptions& options)
       truth = f.truth;
     }
     const Registration fused =
-        fuse_registrations(frames, base.mesh.V, kFuseAgreeFrac * reg.height());
+        fuse_registrations(frames, base.mesh.V, kFusionAgreement * reg.height());
     report.trials.push_back(
         score("trial/" + subject.name + "/walk x" + std::to_string(options.trial_frames), fused,
               truth, base.mesh.V, since(t0)));
@@ -135,7 +133,7 @@ std::vector<RealTrialReport> run_real_trials(const BaseBody& base,
     const std::size_t n = trial.num_frames();
     for (std::size_t k = 0; k < 10; ++k) spread_frames.push_back(run(k * (n - 1) / 9).first);
     const Registration fused =
-        fuse_registrations(spread_frames, base.mesh.V, kFuseAgreeFrac * reg.height());
+        fuse_registrations(spread_frames, base.mesh.V, kFusionAgreement * reg.height());
     for (const PlacedMarker& m : fused.markers) t.spread_mm.push_back(1000.0 * m.spread);
     if (options.progress)
       options.progress(t.trial + ": frames 0, " + std::to_string(t.chosen_frame) + " and 10 more");

@@ -1,0 +1,38 @@
+#pragma once
+// The body-fit method, for a subject who is another person than the mesh, from the markers
+// alone: the paper's answer (paper.hpp), then the template's segments (pelvis, chest, head, upper
+// arm, forearm, hand, thigh, shank, foot: the marker set's segments) fitted to the frame as one
+// jointed body, each by its own rotation, shift and scale, all at once by Gauss-Newton ICP:
+//  - every marker one marker offset off the skin (point to plane; the offset is fitted),
+//  - neighbouring segments agree where they meet: at a marker both carry (knee, elbow, ankle,
+//    wrist), at an estimated joint centre (the marker set's shoulder and neck joints) or at the
+//    hip centre, from the waist markers by Harrington's regression,
+//  - a segment turns little against its parent and keeps its parent's scale unless the markers
+//    say otherwise, and the prior markers' answers hold the body from sliding along the skin.
+// Three such fits (looser and stiffer priors) are averaged; the answer is the exact max-product
+// MRF of eq. 1 around the fitted marker points and eq. 2 with the fitted body's distances
+// between markers that share a segment, on their minimum spanning tree. A marker's confidence
+// comes from its misfit, its segments' joint gaps, how far the fits disagree about it, how far
+// it moved from the paper's answer and how far down the body tree it hangs.
+
+#include "registration/paper.hpp"
+
+namespace registration {
+
+struct BodyFitOptions {
+  double marker_offset = 0.011;   // metres: the fitted offset starts here, pulled weakly to it
+  double fit_sigma_frac = 0.008;  // eq. 1 around the fitted points, fraction of the height
+  double fit_delta_frac = 0.01;   // eq. 2 within segments, fraction of the height
+};
+
+// Throws pgm::Error for a marker offset outside 0-0.05 m or a fraction that is not positive.
+void validate(const BodyFitOptions& options);
+
+// Registers one frame: register_paper with `start` (without bone rotations: the body fit uses
+// the markers alone), then the body fit. Throws as register_paper does.
+Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& set,
+                              const FirstStepPriors& priors, const MarkerFrame& frame,
+                              const PaperOptions& start, const BodyFitOptions& options,
+                              const Progress& progress = {});
+
+}  // namespace registration

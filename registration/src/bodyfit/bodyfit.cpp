@@ -1,0 +1,216 @@
+// The body-fit method (bodyfit.hpp): the paper's answer, the body model fitted three times
+// (body_model.hpp), exact max-product around the mean of the fits, and the confidence.
+
+#include "registration/bodyfit.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "articulated/segment_fit.hpp"
+#include "body_model.hpp"
+#include "mrf/map_solver.hpp"
+#include "pgm/build.hpp"
+#include "pgm/error.hpp"
+
+namespace registration {
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+// The confidence is a Gaussian in what makes a placement doubtful, each term over the scale at
+// which it starts to (chosen on the development half of the subjects suite, subjects.hpp): the
+// marker's misfit to the skin and its segments' joint gaps (metres), how far the answer moved
+// from the paper's and how far the looser or stiffer fit puts the marker (metres), and how many
+// segments it hangs below the root (a hand rests on every fit above it).
+struct ConfidenceScales {
+  double residual, joint_gap, moved, instability, depth;
+};
+constexpr ConfidenceScales kConfidence{0.003, 0.003, 0.04, 0.02, 4.0};
+
+// The hip joint centre from the waist markers (Harrington 2007, pelvis width only; PW the
+// distance between the front waist markers, taken as the ASIS): from their midpoint,
+// -0.138 PW - 10.4 mm forwards, -0.305 PW - 10.9 mm up, +-(0.33 PW + 7.3 mm) sideways. `back`:
+// the mean of the back waist markers there are, for the front direction; lengths in metres.
+std::optional<Vec> hip_centre(const Vec& lfwt, const Vec& rfwt, const Vec& back, bool left) {
+  const Vec mid = 0.5 * (lfwt + rfwt);
+  const double pw = 1000.0 * (lfwt - rfwt).norm();
+  if (!(pw > 0.0)) return std::nullopt;
+  const Vec lateral = (lfwt - rfwt).normalized();
+  Vec front = mid - back;
+  front -= front.dot(lateral) * lateral;
+  if (front.norm() < 1e-9) return std::nullopt;
+  front.normalize();
+  const Vec up = front.cross(lateral);
+  const double x = -0.138 * pw - 10.4, y = -0.305 * pw - 10.9, z = 0.33 * pw + 7.3;
+  return mid + 0.001 * (x * front + y * up + (left ? z : -z) * lateral);
+}
+
+// The frame's markers as the fit's slots (in the paper's order), each segment's members, and
+// each segment's joints with its parent: the markers they share, else the marker set's joint
+// point, else for a thigh the hip centre.
+struct FitProblem {
+  detail::BodyFitInput in;
+  std::vector<int> slot_of_marker;
+  std::vector<int> depth;  // per slot: segments from the root to its deepest segment
+};
+
+FitProblem fit_problem(const CandidateSurface& surface, const MarkerSet& set,
+                       const FirstStepPriors& priors, const MarkerFrame& frame,
+                       const Registration& paper) {
+  FitProblem p;
+  detail::BodyFitInput& in = p.in;
+  in.surface = &surface;
+  in.segments = &set.segments();
+  in.scale = paper.scale;
+  p.slot_of_marker.assign(set.size(), -1);
+  std::vector<const Vec*> position(set.size(), nullptr);
+  in.z.reserve(paper.markers.size());
+  for (const PlacedMarker& m : paper.markers) {
+    const int mi = set.find(m.name);
+    p.slot_of_marker[std::size_t(mi)] = int(in.z.size());
+    in.z.push_back(frame.positions.col(frame.find(m.name)));
+    in.start.push_back(surface.state_of(m.vertex));
+    in.trusted_start.push_back(priors.count(mi) ? 1 : 0);
+  }
+  for (std::size_t m = 0; m < set.size(); ++m)
+    if (p.slot_of_marker[m] >= 0) position[m] = &in.z[std::size_t(p.slot_of_marker[m])];
+  const auto z_of = [&](const char* name) -> const Vec* {
+    const int m = set.find(name);
+    return m >= 0 ? position[std::size_t(m)] : nullptr;
+  };
+  const auto& segments = set.segments();
+  in.members.resize(segments.size());
+  p.depth.assign(in.z.size(), 0);
+  for (std::size_t g = 0; g < segments.size(); ++g) {
+    int depth = 0;
+    for (int s = int(g); s >= 0; s = segments[std::size_t(s)].parent) ++depth;
+    for (int m : segments[g].markers)
+      if (const int k = p.slot_of_marker[std::size_t(m)]; k >= 0) {
+        in.members[g].push_back(k);
+        p.depth[std::size_t(k)] = std::max(p.depth[std::size_t(k)], depth);
+      }
+    const int parent = segments[g].parent;
+    if (parent < 0) continue;
+    const auto& pm = segments[std::size_t(parent)].markers;
+    const std::size_t before = in.joints.size();
+    for (int m : segments[g].markers)
+      if (position[std::size_t(m)] && std::find(pm.begin(), pm.end(), m) != pm.end())
+        in.joints.push_back({int(g), parent, *position[std::size_t(m)], 1.0});
+    if (in.joints.size() > before) continue;
+    if (segments[g].joint) {
+      if (const auto j =
+              detail::joint_point(*segments[g].joint, position, surface.height() / paper.scale))
+        in.joints.push_back({int(g), parent, j->point, j->weight});
+    } else if (segments[g].name.ends_with("thigh") && z_of("LFWT") && z_of("RFWT") &&
+               (z_of("LBWT") || z_of("RBWT"))) {
+      const Vec back = z_of("LBWT") && z_of("RBWT") ? Vec(0.5 * (*z_of("LBWT") + *z_of("RBWT")))
+                                                    : *(z_of("LBWT") ? z_of("LBWT") : z_of("RBWT"));
+      if (const auto hip =
+              hip_centre(*z_of("LFWT"), *z_of("RFWT"), back, segments[g].name.starts_with("left")))
+        in.joints.push_back({int(g), parent, *hip, 1.0});
+    }
+  }
+  return p;
+}
+
+// Exact max-product around `centre` (per slot), with the distances between the centres of
+// markers that share a segment, on their minimum spanning tree (by frame distances, from the
+// marker set's root marker).
+detail::MapSolution solve_around(const CandidateSurface& surface, const Eigen::MatrixX3d& points,
+                                 const MarkerSet& set, const FitProblem& p,
+                                 const std::vector<Vec>& centre, double sigma, double delta,
+                                 pgm::MessageKernel kernel) {
+  std::vector<pgm::WeightedEdge> graph;
+  for (const auto& slots : p.in.members)
+    for (std::size_t a = 0; a < slots.size(); ++a)
+      for (std::size_t b = a + 1; b < slots.size(); ++b)
+        graph.push_back({slots[a], slots[b],
+                         (p.in.z[std::size_t(slots[a])] - p.in.z[std::size_t(slots[b])]).norm()});
+  const int root = set.root_marker() >= 0 ? p.slot_of_marker[std::size_t(set.root_marker())] : -1;
+  const std::size_t n = centre.size();
+  const pgm::SpanningTree tree = pgm::minimum_spanning_tree(int(n), graph, std::max(root, 0));
+  std::vector<detail::MapNode> nodes(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    nodes[k].centre = centre[k];
+    nodes[k].start = surface.state_of(surface.nearest(centre[k]));
+  }
+  std::vector<detail::MapEdge> edges;
+  for (const auto& [u, v] : tree.edges)
+    edges.push_back({u, v, (centre[std::size_t(u)] - centre[std::size_t(v)]).norm()});
+  return detail::solve_map(points, nodes, edges, sigma, delta, kernel);
+}
+
+}  // namespace
+
+void validate(const BodyFitOptions& options) {
+  const auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  if (!(options.marker_offset >= 0.0 && options.marker_offset <= 0.05))
+    throw pgm::Error("body fit: the marker offset must be 0-0.05 m");
+  if (!positive(options.fit_sigma_frac) || !positive(options.fit_delta_frac))
+    throw pgm::Error("body fit: sigma and delta fractions must be positive and finite");
+}
+
+Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& set,
+                              const FirstStepPriors& priors, const MarkerFrame& frame,
+                              const PaperOptions& start, const BodyFitOptions& options,
+                              const Progress& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const auto seconds_since = [](std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  Registration result = register_paper(surface, set, priors, frame, nullptr, start, progress);
+  result.method = Method::BodyFit;
+  if (set.segments().empty() || result.markers.size() < 3) {
+    result.seconds = seconds_since(t_start);
+    return result;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const FitProblem p = fit_problem(surface, set, priors, frame, result);
+  // The main fit, a looser and a stiffer one: the answer is centred on their mean (less
+  // sensitive to the weights than any one), and where they disagree the markers do not pin it.
+  detail::BodyModelWeights weights, looser, stiffer;
+  weights.marker_offset = looser.marker_offset = stiffer.marker_offset = options.marker_offset;
+  looser.prior_pull *= 0.33;
+  looser.pose_weight *= 0.5;
+  stiffer.prior_pull *= 3.0;
+  stiffer.pose_weight *= 2.0;
+  stiffer.turn_search_above *= 0.5;
+  const detail::BodyFit fit = detail::fit_body(p.in, weights),
+                        loose = detail::fit_body(p.in, looser),
+                        stiff = detail::fit_body(p.in, stiffer);
+  const std::size_t n = p.in.z.size();
+  std::vector<Vec> centre(n);
+  for (std::size_t k = 0; k < n; ++k) centre[k] = (fit.y[k] + loose.y[k] + stiff.y[k]) / 3.0;
+  const Eigen::MatrixX3d Q = surface.positions() + fit.offset * surface.normals();
+  const double height = surface.height();
+  const detail::MapSolution map =
+      solve_around(surface, Q, set, p, centre, options.fit_sigma_frac * height,
+                   options.fit_delta_frac * height, start.kernel);
+
+  for (std::size_t k = 0; k < n; ++k) {
+    PlacedMarker& m = result.markers[k];
+    const Vec paper_position = m.position;
+    m.vertex = surface.vertex_of(map.candidate[k]);
+    m.position = surface.position(m.vertex).transpose();
+    m.fit_residual = (Q.row(map.candidate[k]).transpose() - centre[k]).norm();
+    const double instability =
+        std::max((loose.y[k] - fit.y[k]).norm(), (stiff.y[k] - fit.y[k]).norm());
+    const double doubt[] = {
+        fit.residual[k] / kConfidence.residual, fit.joint_gap[k] / kConfidence.joint_gap,
+        (m.position - paper_position).norm() / kConfidence.moved,
+        instability / kConfidence.instability, double(p.depth[k]) / kConfidence.depth};
+    double sum = 0.0;
+    for (double d : doubt) sum += d * d;
+    m.confidence = std::exp(-0.5 * sum);
+  }
+  result.fit_iterations = fit.iterations;
+  result.fit_seconds = seconds_since(t0);
+  result.seconds = seconds_since(t_start);
+  if (progress)
+    progress("body fit: marker offset " + std::to_string(1000.0 * fit.offset) + " mm, " +
+             std::to_string(result.fit_seconds) + " s");
+  return result;
+}
+
+}  // namespace registration
