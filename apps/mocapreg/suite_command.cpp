@@ -24,7 +24,7 @@ struct Pooled {
     errors.insert(errors.end(), c.errors_mm.begin(), c.errors_mm.end());
     confidence.insert(confidence.end(), c.confidence.begin(), c.confidence.end());
     seconds += c.seconds;
-    ++frames;
+    frames += c.frames;
   }
 };
 

@@ -150,3 +150,35 @@ TEST(BodyFit, PlacesTheMeshsOwnRestPoseFromRoughPriors) {
   EXPECT_LT(median(body_fit), 0.8 * median(paper));
   EXPECT_GT(summarise(body_fit).within_20mm, summarise(paper).within_20mm + 0.1);
 }
+
+// A real CMU subject is another person than base.obj and placed the markers by hand: the
+// default method puts most markers near their landmarks, one vertex per marker over the trial,
+// and what it trusts is right.
+TEST(BodyFit, PlacesARealTrialNearItsLandmarks) {
+  SKIP_WITHOUT_DATA(kRig);
+  SKIP_WITHOUT_DATA("mocap/07_01.c3d");
+  const auto dir = test_support::temp_dir("one-trial");
+  std::filesystem::create_directory_symlink(test_support::data_file("mesh"), dir / "mesh");
+  std::filesystem::create_directories(dir / "mocap");
+  std::filesystem::create_symlink(test_support::data_file("mocap/07_01.c3d"),
+                                  dir / "mocap/07_01.c3d");
+  const auto trials = run_real_trials(base(), dir, SuiteOptions{});
+  ASSERT_EQ(trials.size(), 1u);
+  const RealTrialReport& t = trials[0];
+  EXPECT_EQ(t.first.errors_mm.size(), 41u);
+  // Measured: 63% within 50 mm of the landmark in the least-bent frame, median spread 27 mm
+  // over ten frames.
+  EXPECT_GE(summarise(t.chosen.errors_mm).within_50mm, 0.5);
+  EXPECT_LE(median(t.spread_mm), 40.0);
+  std::size_t trusted = 0, trusted_near = 0, some_confidence = 0;
+  for (const CaseErrors* c : {&t.first, &t.chosen})
+    for (std::size_t k = 0; k < c->errors_mm.size(); ++k) {
+      some_confidence += c->confidence[k] > 0.01;
+      if (c->confidence[k] >= kTrustedConfidence) {
+        ++trusted;
+        trusted_near += c->errors_mm[k] <= 50.0;
+      }
+    }
+  EXPECT_GT(some_confidence, 0u);
+  EXPECT_EQ(trusted_near, trusted);
+}

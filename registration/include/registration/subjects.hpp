@@ -104,7 +104,8 @@ struct CaseErrors {
   std::vector<double> errors_mm;     // their errors
   std::vector<double> confidence;    // the same markers' confidences (-1: none)
   std::size_t missing = 0;           // markers the truth names that were not placed
-  double seconds = 0.0;
+  std::size_t frames = 1;            // frames registered for it
+  double seconds = 0.0;              // for all of them
 };
 struct SuiteReport {
   std::vector<CaseErrors> shaped;  // one per subject and pose, frame by frame

@@ -98,6 +98,7 @@ SuiteReport run_subject_suite(const BaseBody& base, const SuiteOptions& options)
     report.trials.push_back(
         score("trial/" + subject.name + "/walk x" + std::to_string(options.trial_frames), fused,
               truth, base.mesh.V, since(t0)));
+    report.trials.back().frames = std::size_t(options.trial_frames);
     say(report.trials.back());
   }
   return report;
