@@ -182,3 +182,43 @@ TEST(BodyFit, PlacesARealTrialNearItsLandmarks) {
   EXPECT_GT(some_confidence, 0u);
   EXPECT_EQ(trusted_near, trusted);
 }
+
+// Bad subjects: one three times the mesh's size is registered all the same (the scale comes from
+// the priors), and one with most markers missing places what it can without trusting a wrong
+// answer.
+TEST(BodyFit, CopesWithAGiantAndWithFewMarkers) {
+  SKIP_WITHOUT_DATA(kRig);
+  const BaseBody& b = base();
+  MarkerPlacement placement;
+  placement.max_missing = 0;
+  const SubjectFrame f = place_markers(b.mesh.V, b.body_faces, b.landmarks, placement, 9);
+  const Registrar reg(b.mesh, b.body, MarkerSet::cmu41(),
+                      rough_priors(b, suite_prior_markers(), 3));
+  const auto errors = [&](const Registration& r) {
+    std::vector<double> e;
+    for (const PlacedMarker& m : r.markers)
+      e.push_back(1000.0 * (b.mesh.V.row(m.vertex) - b.mesh.V.row(f.truth.at(m.name))).norm());
+    return e;
+  };
+  MarkerFrame giant = f.frame;
+  giant.positions *= 3.0;
+  const Registration r = reg.run(giant);
+  EXPECT_NEAR(r.scale, 1.0 / 3.0, 0.03);
+  EXPECT_LE(median(errors(r)), 20.0);
+
+  MarkerFrame few = f.frame;  // the priors' markers and six more
+  for (std::size_t c = 0; c < few.names.size(); ++c) {
+    const auto& p = suite_prior_markers();
+    const bool keep = std::find(p.begin(), p.end(), few.names[c]) != p.end() ||
+                      few.names[c].ends_with("ELB") || few.names[c].ends_with("ANK") ||
+                      few.names[c].ends_with("WRA");
+    if (!keep) few.valid[c] = 0;
+  }
+  const Registration s = reg.run(few);
+  EXPECT_EQ(s.markers.size(), 17u);
+  const std::vector<double> e = errors(s);
+  for (std::size_t k = 0; k < e.size(); ++k)
+    if (s.markers[k].confidence >= kTrustedConfidence) {
+      EXPECT_LE(e[k], 30.0) << s.markers[k].name;
+    }
+}

@@ -41,7 +41,7 @@ class Fitter {
   }
 
   BodyFit run() {
-    if (!nested_) start();
+    if (!nested_) start();  // a nested fitter's map is set by its caller
     int it = 0;
     for (; it < o_.iterations; ++it)
       if (!step()) break;
@@ -66,48 +66,50 @@ class Fitter {
 
   // The whole frame first as one body: aligned to the trusted starts (the prior markers'
   // answers), then the trunk's markers (the root segment and its children without a joint, the
-  // chest) fitted to the skin as one similarity. Every segment starts from it, in the template's
-  // own pose.
+  // chest) fitted to the skin as one similarity. Then the trunk's segments (no joint with a
+  // parent) from it, fitted together, and then each limb and the head from its parent's fit, in
+  // tree order.
   void start() {
     const std::vector<int> trunk = trunk_slots();
-    std::vector<Vec> zs, xs;
-    for (int k : trunk)
-      if (in_.trusted_start[std::size_t(k)] && in_.start[std::size_t(k)] >= 0) {
-        zs.push_back(in_.z[std::size_t(k)]);
-        xs.push_back(q(in_.start[std::size_t(k)]));
-      }
-    SegmentSimilarity whole;
-    whole.log_scale = std::log(in_.scale);
-    if (zs.size() >= 3) {
-      // Rotation and scale from the trunk's prior markers alone: a bent knee says nothing of
-      // the body's size.
-      Vec zc = Vec::Zero(), xc = Vec::Zero();
-      for (std::size_t i = 0; i < zs.size(); ++i) zc += zs[i], xc += xs[i];
-      zc /= double(zs.size());
-      xc /= double(xs.size());
-      std::vector<Vec> a, b;
-      double za = 0.0, xb = 0.0;
-      for (std::size_t i = 0; i < zs.size(); ++i) {
-        a.push_back(zs[i] - zc), b.push_back(xs[i] - xc);
-        za += a.back().squaredNorm(), xb += b.back().squaredNorm();
-      }
-      Mat H = Mat::Zero();
-      for (std::size_t i = 0; i < a.size(); ++i) H += b[i] * a[i].transpose();
-      whole.rotation = *kabsch_rotation(H, 0.0);
-      if (za > 0.0 && xb > 0.0) whole.log_scale = 0.5 * std::log(xb / za);
-      whole.frame_centre = zc;
-      whole.template_centre = xc;
-    }
+    SegmentSimilarity whole = trusted_alignment(trunk);
     start_log_scale_ = whole.log_scale;
-    if (!nested_) whole = fit_alone(whole, trunk);
-    // The trunk's segments (no joint with a parent) first, fitted together; then each limb and
-    // the head from its parent's fit, in tree order.
+    whole = fit_alone(whole, trunk);
     for (std::size_t g = 0; g < maps_.size(); ++g)
       if (parent_joints_[g].empty()) start_segment(g, whole);
     for (int it = 0; it < o_.iterations; ++it)
       if (!step()) break;
     for (std::size_t g = 0; g < maps_.size(); ++g)
       if (!parent_joints_[g].empty()) start_segment(g, whole);
+  }
+
+  // The similarity taking the trunk's prior markers onto their answers (rotation by Kabsch,
+  // scale by the ratio of their spreads): a bent knee says nothing of the body's size. With
+  // fewer than three, the input's scale and no turn.
+  SegmentSimilarity trusted_alignment(const std::vector<int>& trunk) const {
+    std::vector<Vec> zs, xs;
+    for (int k : trunk)
+      if (in_.trusted_start[std::size_t(k)] && in_.start[std::size_t(k)] >= 0) {
+        zs.push_back(in_.z[std::size_t(k)]);
+        xs.push_back(q(in_.start[std::size_t(k)]));
+      }
+    SegmentSimilarity m;
+    m.log_scale = std::log(in_.scale);
+    if (zs.size() < 3) return m;
+    Vec zc = Vec::Zero(), xc = Vec::Zero();
+    for (std::size_t i = 0; i < zs.size(); ++i)
+      zc += zs[i] / double(zs.size()), xc += xs[i] / double(xs.size());
+    Mat H = Mat::Zero();
+    double spread_z = 0.0, spread_x = 0.0;
+    for (std::size_t i = 0; i < zs.size(); ++i) {
+      H += (xs[i] - xc) * (zs[i] - zc).transpose();
+      spread_z += (zs[i] - zc).squaredNorm();
+      spread_x += (xs[i] - xc).squaredNorm();
+    }
+    m.rotation = *kabsch_rotation(H, 0.0);
+    if (spread_z > 0.0 && spread_x > 0.0) m.log_scale = 0.5 * std::log(spread_x / spread_z);
+    m.frame_centre = zc;
+    m.template_centre = xc;
+    return m;
   }
 
   // The trunk: the markers of the root segment and of its children that have no joint with it
@@ -249,91 +251,104 @@ class Fitter {
     return J;
   }
 
-  // One Gauss-Newton step (correspondences renewed); false once it no longer moves.
-  bool step() {
-    const Layout l = layout();
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(l.size, l.size);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(l.size);
-    const Eigen::Index off = l.size - 1;
-    const auto add = [&](const Eigen::MatrixXd& J, const std::vector<Eigen::Index>& cols,
-                         const Eigen::VectorXd& r, double w) {
+  // The Gauss-Newton normal equations H delta = -g, summed term by term.
+  struct Normal {
+    Eigen::MatrixXd H;
+    Eigen::VectorXd g;
+    explicit Normal(Eigen::Index n) : H(Eigen::MatrixXd::Zero(n, n)), g(Eigen::VectorXd::Zero(n)) {}
+    // Residual r with Jacobian J (columns for the unknowns `cols`), weight w.
+    void add(const Eigen::MatrixXd& J, const std::vector<Eigen::Index>& cols,
+             const Eigen::VectorXd& r, double w) {
       for (std::size_t a = 0; a < cols.size(); ++a) {
         g(cols[a]) += w * J.col(Eigen::Index(a)).dot(r);
         for (std::size_t b = 0; b < cols.size(); ++b)
           H(cols[a], cols[b]) += w * J.col(Eigen::Index(a)).dot(J.col(Eigen::Index(b)));
       }
-    };
-    const auto segment_cols = [&](std::size_t seg) {
-      std::vector<Eigen::Index> c;
-      for (int i = 0; i < 7; ++i) c.push_back(l.entry[seg] + i);
-      return c;
-    };
-    for (std::size_t seg = 0; seg < maps_.size(); ++seg) {
-      if (!maps_[seg]) continue;
-      const SegmentSimilarity& m = *maps_[seg];
-      std::vector<Eigen::Index> cols = segment_cols(seg);
-      cols.push_back(off);
-      for (int k : in_.members[seg]) {
-        const Vec z = in_.z[std::size_t(k)], x = m(z);
-        const int row = nearest(x);
-        const Vec n = N().row(row).transpose(), target = q(row);
-        const Eigen::Matrix<double, 3, 7> Jp = point_jacobian(m, z);
-        // Point to plane, robustly weighted.
-        const double r = n.dot(x - target);
-        const double w = 1.0 / (1.0 + std::pow(r / o_.robust_scale, 2));
-        Eigen::MatrixXd J(1, 8);
-        J.block<1, 7>(0, 0) = n.transpose() * Jp;
-        J(0, 7) = -1.0;
-        add(J, cols, Eigen::VectorXd::Constant(1, r), w);
-        // A small point-to-point share keeps a flat patch from drifting.
-        Eigen::MatrixXd J3(3, 8);
-        J3.block<3, 7>(0, 0) = Jp;
-        J3.col(7) = -n;
-        add(J3, cols, x - target, w * o_.point_share);
-        // The prior markers' answers hold the body from sliding along the skin as a whole.
-        if (in_.trusted_start[std::size_t(k)] && in_.start[std::size_t(k)] >= 0) {
-          const Vec a = q(in_.start[std::size_t(k)]);
-          const double wa =
-              1.0 / (1.0 + ((x - a).squaredNorm() / std::pow(2 * o_.robust_scale, 2)));
-          add(J3, cols, x - a, wa * o_.prior_pull * o_.prior_pull);
-        }
-      }
-      const int parent = (*in_.segments)[seg].parent;
-      if (parent < 0 || !maps_[std::size_t(parent)]) {
-        // A root's scale stays near the start's (step 1's estimate from the priors).
-        Eigen::MatrixXd J = Eigen::MatrixXd::Zero(1, 8);
-        J(0, 6) = o_.root_scale_weight;
-        add(J, cols,
-            Eigen::VectorXd::Constant(1, o_.root_scale_weight * (m.log_scale - start_log_scale_)),
-            1.0);
-        continue;
-      }
-      const SegmentSimilarity& pm = *maps_[std::size_t(parent)];
-      std::vector<Eigen::Index> both = segment_cols(seg);
-      for (Eigen::Index c : segment_cols(std::size_t(parent))) both.push_back(c);
-      for (const FitJoint* j : joints_of(seg)) {
-        Eigen::MatrixXd J(3, 14);
-        J.leftCols(7) = point_jacobian(m, j->point);
-        J.rightCols(7) = -point_jacobian(pm, j->point);
-        add(J, both, m(j->point) - pm(j->point), o_.joint_weight * j->weight);
-      }
-      // Pose prior on the turn against the parent, and proportions against its scale.
-      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(4, 14);
-      J.block<3, 3>(0, 0) = Mat::Identity();
-      J.block<3, 3>(0, 7) = -Mat::Identity();
-      J(3, 6) = 1.0;
-      J(3, 13) = -1.0;
-      Eigen::VectorXd r(4);
-      r.head<3>() = o_.pose_weight * log_rotation(m.rotation * pm.rotation.transpose());
-      r(3) = o_.scale_weight * (m.log_scale - pm.log_scale);
-      J.topRows(3) *= o_.pose_weight;
-      J.row(3) *= o_.scale_weight;
-      add(J, both, r, 1.0);
     }
-    H(off, off) += o_.offset_weight * o_.offset_weight;
-    g(off) += o_.offset_weight * o_.offset_weight * (offset_ - o_.marker_offset);
-    H.diagonal().array() += 1e-6;  // Levenberg: what nothing pins stays in place
-    const Eigen::VectorXd delta = -H.ldlt().solve(g);
+  };
+  static std::vector<Eigen::Index> columns(const Layout& l, std::size_t seg) {
+    std::vector<Eigen::Index> c;
+    for (int i = 0; i < 7; ++i) c.push_back(l.entry[seg] + i);
+    return c;
+  }
+
+  // A segment's markers: point to plane onto the offset skin (robustly weighted), a small
+  // point-to-point share (which keeps a flat patch from drifting), and for the prior markers a
+  // pull towards their answers (which holds the body from sliding along the skin as a whole).
+  void add_markers(Normal& eq, const Layout& l, std::size_t seg) const {
+    const SegmentSimilarity& m = *maps_[seg];
+    std::vector<Eigen::Index> cols = columns(l, seg);
+    cols.push_back(l.size - 1);  // the offset
+    for (int k : in_.members[seg]) {
+      const Vec z = in_.z[std::size_t(k)], x = m(z);
+      const int row = nearest(x);
+      const Vec n = N().row(row).transpose(), target = q(row);
+      const Eigen::Matrix<double, 3, 7> Jp = point_jacobian(m, z);
+      const double r = n.dot(x - target);
+      const double w = 1.0 / (1.0 + std::pow(r / o_.robust_scale, 2));
+      Eigen::MatrixXd J(1, 8);
+      J.block<1, 7>(0, 0) = n.transpose() * Jp;
+      J(0, 7) = -1.0;
+      eq.add(J, cols, Eigen::VectorXd::Constant(1, r), w);
+      Eigen::MatrixXd J3(3, 8);
+      J3.block<3, 7>(0, 0) = Jp;
+      J3.col(7) = -n;
+      eq.add(J3, cols, x - target, w * o_.point_share);
+      if (in_.trusted_start[std::size_t(k)] && in_.start[std::size_t(k)] >= 0) {
+        const Vec a = q(in_.start[std::size_t(k)]);
+        const double wa = 1.0 / (1.0 + ((x - a).squaredNorm() / std::pow(2 * o_.robust_scale, 2)));
+        eq.add(J3, cols, x - a, wa * o_.prior_pull * o_.prior_pull);
+      }
+    }
+  }
+
+  // A segment against its parent: its joints, the pose prior on its turn and the proportions
+  // prior on its scale; a root's scale stays near the start's (from the priors).
+  void add_segment_priors(Normal& eq, const Layout& l, std::size_t seg) const {
+    const SegmentSimilarity& m = *maps_[seg];
+    const int parent = (*in_.segments)[seg].parent;
+    if (parent < 0 || !maps_[std::size_t(parent)]) {
+      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(1, 7);
+      J(0, 6) = o_.root_scale_weight;
+      eq.add(J, columns(l, seg),
+             Eigen::VectorXd::Constant(1, o_.root_scale_weight * (m.log_scale - start_log_scale_)),
+             1.0);
+      return;
+    }
+    const SegmentSimilarity& pm = *maps_[std::size_t(parent)];
+    std::vector<Eigen::Index> both = columns(l, seg);
+    for (Eigen::Index c : columns(l, std::size_t(parent))) both.push_back(c);
+    for (const FitJoint* j : joints_of(seg)) {
+      Eigen::MatrixXd J(3, 14);
+      J.leftCols(7) = point_jacobian(m, j->point);
+      J.rightCols(7) = -point_jacobian(pm, j->point);
+      eq.add(J, both, m(j->point) - pm(j->point), o_.joint_weight * j->weight);
+    }
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(4, 14);
+    J.block<3, 3>(0, 0) = o_.pose_weight * Mat::Identity();
+    J.block<3, 3>(0, 7) = -o_.pose_weight * Mat::Identity();
+    J(3, 6) = o_.scale_weight;
+    J(3, 13) = -o_.scale_weight;
+    Eigen::VectorXd r(4);
+    r.head<3>() = o_.pose_weight * log_rotation(m.rotation * pm.rotation.transpose());
+    r(3) = o_.scale_weight * (m.log_scale - pm.log_scale);
+    eq.add(J, both, r, 1.0);
+  }
+
+  // One Gauss-Newton step (correspondences renewed); false once it no longer moves.
+  bool step() {
+    const Layout l = layout();
+    Normal eq(l.size);
+    for (std::size_t seg = 0; seg < maps_.size(); ++seg)
+      if (maps_[seg]) {
+        add_markers(eq, l, seg);
+        add_segment_priors(eq, l, seg);
+      }
+    const Eigen::Index off = l.size - 1;
+    eq.H(off, off) += o_.offset_weight * o_.offset_weight;
+    eq.g(off) += o_.offset_weight * o_.offset_weight * (offset_ - o_.marker_offset);
+    eq.H.diagonal().array() += 1e-6;  // Levenberg: what nothing pins stays in place
+    const Eigen::VectorXd delta = -eq.H.ldlt().solve(eq.g);
     if (!delta.allFinite()) return false;
     for (std::size_t seg = 0; seg < maps_.size(); ++seg) {
       if (!maps_[seg]) continue;
