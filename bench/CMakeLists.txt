@@ -22,8 +22,10 @@ endif()
 add_executable(uai_score uai_score.cpp)
 target_link_libraries(uai_score PRIVATE pgm pgmreg_warnings)
 
-# One frame of the registration on the generated 24,000-vertex body (issue 4's 5 s target).
+# The registration: frames on the generated 24,000-vertex body, and the subjects suite on the
+# shared data (skipped without it).
 if(TARGET registration)
   add_executable(registration_bench registration_bench.cpp)
   target_link_libraries(registration_bench PRIVATE registration benchmark::benchmark pgmreg_warnings)
+  target_compile_definitions(registration_bench PRIVATE PGMREG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -5,9 +5,14 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <filesystem>
+
+#include "registration/evaluate.hpp"
 #include "registration/fusion.hpp"
 #include "registration/job.hpp"
 #include "registration/registrar.hpp"
+#include "registration/subjects.hpp"
 #include "registration/synth.hpp"
 
 namespace {
@@ -85,6 +90,47 @@ void BM_TenFramesFused(benchmark::State& state) {
   state.counters["frames"] = 10;
 }
 BENCHMARK(BM_TenFramesFused)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+// The subjects suite's shaped frames (subjects.hpp: MakeHuman shapes and poses onto base.obj,
+// 13,380 candidate vertices) by one method, with its accuracy as counters; needs ../shared/data
+// (PGMREG_DATA overrides the folder).
+void BM_SubjectSuite(benchmark::State& state, Method method, Half half) {
+  const char* env = std::getenv("PGMREG_DATA");
+  const std::filesystem::path data =
+      env ? env : std::filesystem::path(PGMREG_SOURCE_DIR) / ".." / "shared" / "data";
+  if (!std::filesystem::exists(data / "mesh/makehuman/default.mhskel")) {
+    state.SkipWithError("shared data not found (../shared/data)");
+    return;
+  }
+  const BaseBody base = load_base_body(data);
+  SuiteOptions options;
+  options.half = half;
+  options.registration.method = method;
+  options.trial_frames = 0;
+  std::vector<double> errors;
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    const SuiteReport r = run_subject_suite(base, options);
+    errors.clear();
+    frames = r.shaped.size();
+    for (const CaseErrors& c : r.shaped)
+      errors.insert(errors.end(), c.errors_mm.begin(), c.errors_mm.end());
+  }
+  const ErrorSummary s = summarise(errors);
+  state.counters["frames"] = double(frames);
+  state.counters["median_mm"] = s.median_mm;
+  state.counters["within_20mm"] = s.within_20mm;
+  state.counters["within_50mm"] = s.within_50mm;
+  state.counters["max_mm"] = s.max_mm;
+}
+BENCHMARK_CAPTURE(BM_SubjectSuite, default_test, Method::Auto, Half::Test)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_SubjectSuite, paper_test, Method::Paper, Half::Test)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace
 
