@@ -121,6 +121,10 @@ void run_method(const BaseBody& base, const SuiteArgs& args, Method method_value
 int run_suite(const SuiteArgs& args) {
   if (args.half != "dev" && args.half != "test")
     throw pgm::Error("--half must be dev or test, not '" + args.half + "'");
+  if (!args.request.marker_set.empty())
+    throw pgm::Error(
+        "--marker-set: the suite's landmarks are the CMU41 markers, so it registers "
+        "with the built-in set");
   const BaseBody base = load_base_body(args.data);
   std::printf(
       "subjects the project did not make, %s half, onto %s/mesh/base.obj (errors in mm on "

@@ -81,4 +81,18 @@ printf 'v 0 0 0\nv 1 0 nan\nf 1 2 1\n' > "$work/nan.obj"
 expect_error nan.obj register --mesh "$work/nan.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" -o "$work/keep.json"
 expect_error motion "${reg[@]}" --skeleton "$case/skeleton.asf"
 ls "$work"/*.tmp* 2>/dev/null && fail "temporary files left behind"
+
+# The subjects suite on the shared data (skipped without it): both methods' rows.
+data="$2/../shared/data"
+if [ -f "$data/mesh/makehuman/default.mhskel" ]; then
+  "$bin" suite --data "$data" --half dev --trial-frames 0 --no-real -q > "$work/suite.txt" 2>&1 \
+    || { cat "$work/suite.txt"; fail "suite"; }
+  for row in "own rest pose  *auto" "shaped, frame by frame  *auto" "shaped, frame by frame  *paper"; do
+    grep -q "^$row " "$work/suite.txt" || fail "suite table has no row '$row'"
+  done
+  expect_error "marker-set" suite --data "$data" --marker-set "$case/priors.json"
+  expect_error "not found" suite --data "$work/nodata"
+else
+  echo "suite: skipped, shared data not found at $data"
+fi
 echo "mocapreg CLI: all checks passed"
