@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace registration::detail {
 namespace {
@@ -369,7 +370,6 @@ class Fitter {
     BodyFit out;
     out.iterations = iterations;
     out.offset = offset_;
-    out.maps = maps_;
     const std::size_t n = in_.z.size();
     std::vector<Vec> sum(n, Vec::Zero());
     std::vector<int> count(n, 0);

@@ -14,7 +14,6 @@
 // by the best turn about its joint.
 
 #include <Eigen/Core>
-#include <optional>
 #include <vector>
 
 #include "registration/marker_set.hpp"
@@ -68,7 +67,6 @@ struct SegmentSimilarity {
 };
 
 struct BodyFit {
-  std::vector<std::optional<SegmentSimilarity>> maps;  // per segment; nullopt when inactive
   std::vector<Eigen::Vector3d> y;  // per slot: the marker on the template (mean of its maps)
   std::vector<double> residual;    // per slot: its worst point-to-plane residual (metres)
   std::vector<double> joint_gap;   // per slot: the largest gap of a joint of its segments
