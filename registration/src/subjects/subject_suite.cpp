@@ -34,38 +34,72 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Runs the registration of the suite's frames and scores them, saying each case's mean error.
+class SuiteRunner {
+ public:
+  SuiteRunner(const BaseBody& base, const SuiteOptions& options, unsigned seed)
+      : base_(base),
+        options_(options),
+        reg_(base.mesh, base.body, MarkerSet::cmu41(),
+             rough_priors(base, suite_prior_markers(), seed), options.registration) {}
+
+  CaseErrors frame(const std::string& name, const SubjectFrame& f) const {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Registration r = reg_.run(f.frame);
+    return said(score(name, r, f.truth, base_.mesh.V, since(t0)));
+  }
+
+  // options.trial_frames frames of a walk of the subject `shaped`, registered and fused.
+  CaseErrors walking_trial(const std::string& name, const Eigen::MatrixX3d& shaped,
+                           const MarkerPlacement& placement) const {
+    const auto t0 = std::chrono::steady_clock::now();
+    const int n = options_.trial_frames;
+    std::vector<Registration> frames;
+    std::map<std::string, int> truth;
+    for (int k = 0; k < n; ++k) {
+      const SubjectFrame f =
+          place_markers(pose_body(shaped, base_.rig, walking_pose(k, n)), base_.body_faces,
+                        base_.landmarks, placement, unsigned(100 + k));
+      frames.push_back(reg_.run(f.frame));
+      truth = f.truth;
+    }
+    const Registration fused =
+        fuse_registrations(frames, base_.mesh.V, kFusionAgreement * reg_.height());
+    CaseErrors c = score(name, fused, truth, base_.mesh.V, since(t0));
+    c.frames = std::size_t(n);
+    return said(std::move(c));
+  }
+
+ private:
+  CaseErrors said(CaseErrors c) const {
+    if (options_.progress && !c.errors_mm.empty()) {
+      double sum = 0.0;
+      for (double e : c.errors_mm) sum += e;
+      options_.progress(c.name + ": mean " + std::to_string(sum / double(c.errors_mm.size())) +
+                        " mm");
+    }
+    return c;
+  }
+
+  const BaseBody& base_;
+  const SuiteOptions& options_;
+  Registrar reg_;
+};
+
 }  // namespace
 
 SuiteReport run_subject_suite(const BaseBody& base, const SuiteOptions& options) {
   const unsigned half_seed = options.half == Half::Development ? 11u : 23u;
-  const Registrar reg(base.mesh, base.body, MarkerSet::cmu41(),
-                      rough_priors(base, suite_prior_markers(), half_seed), options.registration);
-  const auto say = [&](const CaseErrors& c) {
-    if (!options.progress) return;
-    double sum = 0.0;
-    for (double e : c.errors_mm) sum += e;
-    options.progress(c.name + ": mean " +
-                     std::to_string(c.errors_mm.empty() ? 0.0 : sum / double(c.errors_mm.size())) +
-                     " mm");
-  };
-  const auto run_one = [&](const std::string& name, const SubjectFrame& f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const Registration r = reg.run(f.frame);
-    CaseErrors c = score(name, r, f.truth, base.mesh.V, since(t0));
-    say(c);
-    return c;
-  };
-
+  const SuiteRunner run(base, options, half_seed);
   SuiteReport report;
-  {
-    MarkerPlacement placement;
-    placement.offset_min = placement.offset_max = 0.0095;
-    placement.noise = 0.0015;
-    placement.max_missing = 0;
-    placement.seed = half_seed;
-    report.own_rest = run_one(
-        "own-rest", place_markers(base.mesh.V, base.body_faces, base.landmarks, placement, 1));
-  }
+  MarkerPlacement rest;  // the mesh itself: one offset, little noise, nothing missing
+  rest.offset_min = rest.offset_max = 0.0095;
+  rest.noise = 0.0015;
+  rest.max_missing = 0;
+  rest.seed = half_seed;
+  report.own_rest =
+      run.frame("own-rest", place_markers(base.mesh.V, base.body_faces, base.landmarks, rest, 1));
+
   const auto subject_list = subjects(options.half);
   const auto pose_list = poses(options.half);
   for (std::size_t s = 0; s < subject_list.size(); ++s) {
@@ -75,31 +109,15 @@ SuiteReport run_subject_suite(const BaseBody& base, const SuiteOptions& options)
     const Eigen::MatrixX3d shaped = apply_targets(base.mesh.V, targets);
     MarkerPlacement placement;
     placement.seed = half_seed * 101u + unsigned(s);
-    for (std::size_t p = 0; p < pose_list.size(); ++p) {
-      const Eigen::MatrixX3d posed = pose_body(shaped, base.rig, pose_list[p].pose);
-      report.shaped.push_back(run_one(
-          "shaped/" + subject.name + "/" + pose_list[p].name,
-          place_markers(posed, base.body_faces, base.landmarks, placement, unsigned(p + 1))));
-    }
-    if (options.trial_frames <= 0) continue;
-    const auto t0 = std::chrono::steady_clock::now();
-    std::vector<Registration> frames;
-    std::map<std::string, int> truth;
-    for (int k = 0; k < options.trial_frames; ++k) {
-      const Eigen::MatrixX3d posed =
-          pose_body(shaped, base.rig, walking_pose(k, options.trial_frames));
-      const SubjectFrame f =
-          place_markers(posed, base.body_faces, base.landmarks, placement, unsigned(100 + k));
-      frames.push_back(reg.run(f.frame));
-      truth = f.truth;
-    }
-    const Registration fused =
-        fuse_registrations(frames, base.mesh.V, kFusionAgreement * reg.height());
-    report.trials.push_back(
-        score("trial/" + subject.name + "/walk x" + std::to_string(options.trial_frames), fused,
-              truth, base.mesh.V, since(t0)));
-    report.trials.back().frames = std::size_t(options.trial_frames);
-    say(report.trials.back());
+    for (std::size_t p = 0; p < pose_list.size(); ++p)
+      report.shaped.push_back(
+          run.frame("shaped/" + subject.name + "/" + pose_list[p].name,
+                    place_markers(pose_body(shaped, base.rig, pose_list[p].pose), base.body_faces,
+                                  base.landmarks, placement, unsigned(p + 1))));
+    if (options.trial_frames > 0)
+      report.trials.push_back(run.walking_trial(
+          "trial/" + subject.name + "/walk x" + std::to_string(options.trial_frames), shaped,
+          placement));
   }
   return report;
 }
