@@ -6,7 +6,8 @@
 //  - every marker one marker offset off the skin (point to plane; the offset is fitted),
 //  - neighbouring segments agree where they meet: at a marker both carry (knee, elbow, ankle,
 //    wrist), at an estimated joint centre (the marker set's shoulder and neck joints) or at the
-//    hip centre, from the waist markers by Harrington's regression,
+//    hip centre, from the waist markers by Harrington's regression (segments named left_thigh
+//    and right_thigh; LFWT, RFWT and LBWT or RBWT),
 //  - a segment turns little against its parent and keeps its parent's scale unless the markers
 //    say otherwise, and the prior markers' answers hold the body from sliding along the skin.
 // Three such fits (looser and stiffer priors) are averaged; the answer is the exact max-product
