@@ -70,9 +70,9 @@ struct MarkerPlacement {
 };
 
 // A frame of markers on V (posed vertices, full numbering) at the landmarks, in a Z-up lab frame
-// (millimetre-free: metres) with a random yaw and translation and the labels in random order;
-// truth: marker -> template vertex. Offsets are drawn per marker from `rng_seed` only, so the
-// frames of one subject share them.
+// (metres) with a random yaw and translation and the labels in random order; truth: marker ->
+// template vertex. The offsets off the skin are drawn per marker from placement.seed only, so
+// the frames of one subject share them; noise, missing markers and the lab from `frame_seed`.
 struct SubjectFrame {
   MarkerFrame frame;
   std::map<std::string, int> truth;

@@ -11,6 +11,7 @@
 #include "articulated/segment_fit.hpp"
 #include "fit/rigid_fit.hpp"
 #include "mrf/map_solver.hpp"
+#include "mrf/segment_tree.hpp"
 #include "pgm/build.hpp"
 #include "pgm/error.hpp"
 
@@ -112,22 +113,12 @@ std::vector<FitSegment> fit_segments(const MarkerSet& set, const Placed& placed,
   return out;
 }
 
-// The MRF's tree: markers that share a segment, shortest (most rigid) distances first, Prim
-// from the root marker.
+// The MRF's tree (mrf/segment_tree.hpp) over the fitted segments' markers.
 pgm::SpanningTree segment_tree(const MarkerSet& set, const std::vector<FitSegment>& segments,
                                const Placed& placed) {
-  std::vector<pgm::WeightedEdge> graph;
-  for (const FitSegment& seg : segments) {
-    const auto& slots = seg.members;
-    for (std::size_t a = 0; a < slots.size(); ++a)
-      for (std::size_t b = a + 1; b < slots.size(); ++b)
-        graph.push_back(
-            {slots[a], slots[b],
-             (placed.z[std::size_t(slots[a])] - placed.z[std::size_t(slots[b])]).norm()});
-  }
-  const int root =
-      set.root_marker() >= 0 ? placed.slot_of_marker[std::size_t(set.root_marker())] : -1;
-  return pgm::minimum_spanning_tree(int(placed.size()), graph, std::max(root, 0));
+  std::vector<std::vector<int>> members;
+  for (const FitSegment& seg : segments) members.push_back(seg.members);
+  return detail::segment_tree(set, members, placed.z, placed.slot_of_marker);
 }
 
 // The trunk (pelvis, torso, back, head) as one rigid body, by ICP onto the offset surface: its

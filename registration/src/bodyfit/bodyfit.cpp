@@ -10,7 +10,7 @@
 #include "articulated/segment_fit.hpp"
 #include "body_model.hpp"
 #include "mrf/map_solver.hpp"
-#include "pgm/build.hpp"
+#include "mrf/segment_tree.hpp"
 #include "pgm/error.hpp"
 
 namespace registration {
@@ -121,15 +121,8 @@ detail::MapSolution solve_around(const CandidateSurface& surface, const Eigen::M
                                  const MarkerSet& set, const FitProblem& p,
                                  const std::vector<Vec>& centre, double sigma, double delta,
                                  pgm::MessageKernel kernel) {
-  std::vector<pgm::WeightedEdge> graph;
-  for (const auto& slots : p.in.members)
-    for (std::size_t a = 0; a < slots.size(); ++a)
-      for (std::size_t b = a + 1; b < slots.size(); ++b)
-        graph.push_back({slots[a], slots[b],
-                         (p.in.z[std::size_t(slots[a])] - p.in.z[std::size_t(slots[b])]).norm()});
-  const int root = set.root_marker() >= 0 ? p.slot_of_marker[std::size_t(set.root_marker())] : -1;
   const std::size_t n = centre.size();
-  const pgm::SpanningTree tree = pgm::minimum_spanning_tree(int(n), graph, std::max(root, 0));
+  const pgm::SpanningTree tree = detail::segment_tree(set, p.in.members, p.in.z, p.slot_of_marker);
   std::vector<detail::MapNode> nodes(n);
   for (std::size_t k = 0; k < n; ++k) {
     nodes[k].centre = centre[k];
