@@ -9,7 +9,9 @@
 #include "pgm/build.hpp"
 #include "pgm/error.hpp"
 #include "pgm/infer/brute_force.hpp"
+#include "pgm/infer/junction_tree.hpp"
 #include "pgm/infer/tree_bp.hpp"
+#include "pgm/potentials.hpp"
 #include "random_models.hpp"
 
 using namespace pgm;
@@ -161,4 +163,43 @@ TEST(LoopyBP, FloodingIsDeterministicAcrossThreads) {
   omp_set_num_threads(before);
   EXPECT_EQ(a.beliefs, b.beliefs);
   EXPECT_EQ(a.log_z, b.log_z);
+}
+
+TEST(LoopyBP, ComputedPotentialsGiveTheTablesBetheLogZ) {
+  // A 4-cycle of distance potentials against the same model as dense tables and as a factor
+  // graph: the Bethe log Z goes through each potential's own message kernel, so the three must
+  // agree to rounding (reference kernels: no sum tolerance involved).
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  constexpr int kStates = 40;
+  std::vector<DistancePotential::Point> points(kStates);
+  for (auto& p : points) p = {u(rng), u(rng), u(rng)};
+  const std::vector<std::pair<int, int>> cycle{{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+  PairwiseMRF computed(std::vector<int>(4, kStates)), tables(std::vector<int>(4, kStates));
+  for (auto [a, b] : cycle) {
+    auto psi = std::make_shared<DistancePotential>(points, points, GaussianProfile{0.4, 0.2});
+    std::vector<double> dense;
+    for (int i = 0; i < kStates; ++i)
+      for (int j = 0; j < kStates; ++j) dense.push_back(psi->log_psi(i, j));
+    computed.add_edge(a, b, psi);
+    tables.add_edge(a, b, std::make_shared<TablePotential>(kStates, kStates, std::move(dense)));
+  }
+  for (int v = 0; v < 4; ++v) {
+    std::vector<double> unary(kStates);
+    for (double& x : unary) x = -2.0 * u(rng);
+    computed.set_unary(v, unary);
+    tables.set_unary(v, unary);
+  }
+  LoopyBPOptions o;
+  o.tolerance = 1e-12;
+  o.messages.kernel = MessageKernel::Reference;
+  const auto a = loopy_bp(computed, {}, Semiring::Sum, o);
+  const auto b = loopy_bp(tables, {}, Semiring::Sum, o);
+  const auto c = loopy_bp(tables.to_factor_graph(), {}, Semiring::Sum, o);
+  ASSERT_TRUE(a.converged && b.converged && c.converged);
+  EXPECT_NEAR(a.log_z, b.log_z, 1e-9);
+  EXPECT_NEAR(a.log_z, c.log_z, 1e-9);
+  // A loop makes Bethe approximate: it is not the exact value, but close at this coupling.
+  const auto exact = junction_tree(tables.to_factor_graph(), {}, Semiring::Sum);
+  EXPECT_NEAR(a.log_z, exact.log_z, 0.05);
 }

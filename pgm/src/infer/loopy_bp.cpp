@@ -224,57 +224,51 @@ class LoopyBP {
 
   // The Bethe approximation of log Z at the current messages:
   // sum_f [E_bf log f + H(bf)] + sum_v [E_bv log u_v + (1 - d_v) H(bv)].
+  // With the factor belief bf(x) = f(x) prod_k m_k(x_k) / Z_f, a factor's term is
+  // log Z_f - sum_k E_bf[log m_k]: it needs only bf's marginals, which are each incoming message
+  // plus the factor's outgoing message. So no factor is ever expanded into a table, and a
+  // computed pairwise potential at 24,000 states costs two messages through its own kernels.
   double bethe_log_z(const std::vector<std::vector<double>>& log_b) const {
     double total = g_.log_constant;
-    auto entropy_term = [](double lp, double w) {
-      return lp == kNegInf ? 0.0 : -std::exp(lp) * lp * w;
-    };
     for (std::size_t v = 0; v < log_b.size(); ++v) {
       const double z = detail::log_sum_exp(log_b[v]);
       const double d = double(g_.var_edges[v].size());
       for (std::size_t k = 0; k < log_b[v].size(); ++k) {
         const double lp = log_b[v][k] - z;
         if (lp == kNegInf) continue;
-        total += std::exp(lp) * g_.unary[v][k] + entropy_term(lp, 1.0 - d);
+        total += std::exp(lp) * (g_.unary[v][k] - (1.0 - d) * lp);
       }
     }
-    for (std::size_t f = 0; f < g_.factors.size(); ++f) {
-      const auto& bf = g_.factors[f];
-      // Factor belief: f(x) * prod of incoming variable-to-factor messages, over all joint states.
-      std::vector<double> lb, lf;
-      if (bf.pair) {
-        const auto& m0 = v2f_[std::size_t(bf.edges[0])];
-        const auto& m1 = v2f_[std::size_t(bf.edges[1])];
-        for (std::size_t i = 0; i < m0.size(); ++i)
-          for (std::size_t j = 0; j < m1.size(); ++j) {
-            if (m0[i] == kNegInf || m1[j] == kNegInf) continue;
-            const double l = bf.pair->log_psi(int(i), int(j));
-            lf.push_back(l);
-            lb.push_back(l + m0[i] + m1[j]);
-          }
-      } else {
-        const TableFactor& t = *bf.table;
-        std::vector<int> x(bf.vars.size(), 0);
-        for (std::size_t idx = 0; idx < t.size(); ++idx) {
-          double l = t[idx];
-          for (std::size_t k = 0; k < x.size(); ++k)
-            l += v2f_[std::size_t(bf.edges[k])][std::size_t(x[k])];
-          lf.push_back(t[idx]);
-          lb.push_back(l);
-          for (std::size_t k = x.size(); k-- > 0;) {
-            if (++x[k] < g_.cards[std::size_t(bf.vars[k])]) break;
-            x[k] = 0;
-          }
-        }
-      }
-      const double z = detail::log_sum_exp(lb);
-      for (std::size_t k = 0; k < lb.size(); ++k) {
-        const double lp = lb[k] - z;
-        if (lp == kNegInf) continue;
-        total += std::exp(lp) * lf[k] + entropy_term(lp, 1.0);
-      }
+    // Factors are independent: their terms in parallel, summed in order (the same total
+    // whatever the thread count).
+    const std::size_t nf = g_.factors.size();
+    std::vector<double> term(nf, 0.0);
+#pragma omp parallel for schedule(dynamic, 1) if (nf > 16)
+    for (std::size_t f = 0; f < nf; ++f) term[f] = factor_bethe_term(g_.factors[f]);
+    for (double t : term) {
+      if (std::isnan(t) || t == kNegInf) detail::throw_zero_probability(evidence_);
+      total += t;
     }
     return total;
+  }
+
+  // log Z_f - sum_k E_bf[log m_k] for one factor (see bethe_log_z).
+  double factor_bethe_term(const detail::BPFactor& bf) const {
+    double term = 0.0;
+    std::vector<double> belief;
+    detail::KernelCounts unused;
+    for (std::size_t k = 0; k < bf.edges.size(); ++k) {
+      const auto& in = v2f_[std::size_t(bf.edges[k])];
+      belief.resize(in.size());
+      detail::factor_to_variable(g_, bf.edges[k], v2f_, Semiring::Sum, o_.messages, belief, unused);
+      for (std::size_t x = 0; x < in.size(); ++x) belief[x] += in[x];
+      const double z = detail::log_sum_exp(belief);
+      if (z == kNegInf) return kNegInf;
+      if (k == 0) term = z;  // the same Z_f from every marginal, up to rounding
+      for (std::size_t x = 0; x < in.size(); ++x)
+        if (belief[x] != kNegInf) term -= std::exp(belief[x] - z) * in[x];
+    }
+    return term;
   }
 
   const BPGraph& g_;
