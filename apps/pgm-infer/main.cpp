@@ -71,8 +71,9 @@ int run(const Options& o) {
   solve.loopy.tolerance = o.tolerance;
   solve.loopy.damping = o.damping;
   solve.loopy.max_iterations = o.max_iterations;
-  solve.loopy.messages.kernel = solve.tree.messages.kernel =
+  solve.loopy.messages.kernel = solve.tree.messages.kernel = solve.trws.messages.kernel =
       pgm::message_kernel_from_string(o.kernel);
+  solve.trws.max_iterations = o.max_iterations;
   if (!(o.clique_mib > 0)) throw pgm::Error("--max-clique-mib must be positive");
   solve.junction_tree.max_clique_bytes = static_cast<std::size_t>(o.clique_mib * 1024 * 1024);
 
@@ -97,6 +98,8 @@ int run(const Options& o) {
     if (!r.exact)
       std::cerr << (r.converged ? ", converged" : ", NOT converged") << " after " << r.iterations
                 << " iterations, residual " << r.residual << ")";
+    if (std::isfinite(r.bound))
+      std::cerr << ", bound " << r.bound << " (gap " << r.bound - r.log_z << ")";
     std::cerr << '\n';
   }
   const double seconds =
@@ -116,6 +119,10 @@ int run(const Options& o) {
         a["iterations"] = r.iterations;
         a["residual"] = r.residual;
         a["kernels"] = r.kernels;
+        if (std::isfinite(r.bound)) {  // TRW-S: the score is within `gap` of the optimum
+          a["log10_bound"] = r.bound / std::log(10.0);
+          a["log10_gap"] = (r.bound - r.log_z) / std::log(10.0);
+        }
         j["answers"].push_back(a);
       }
       out << j.dump(1) << '\n';
@@ -142,7 +149,8 @@ int main(int argc, char** argv) {
   app.add_option("model", o.model, "model file (.uai or .fg)")->required();
   app.add_option("--evid", o.evidence, "UAI evidence file (any dialect)");
   app.add_option("--task", o.task, "PR (log10 Z), MAR (marginals) or MAP (assignment)")->required();
-  app.add_option("--algo", o.algo, "auto, tree, jtree, loopy or brute")->capture_default_str();
+  app.add_option("--algo", o.algo, "auto, tree, jtree, loopy, brute or trws (MAP only)")
+      ->capture_default_str();
   app.add_option("-o,--output", o.output, "output file (default: standard output)");
   app.add_flag("--json", o.json, "write JSON with the algorithm, convergence and timing");
   app.add_option("--threads", o.threads, "OpenMP threads (default: all cores)");
@@ -150,7 +158,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--tol", o.tolerance, "loopy BP tolerance (message max-norm)")
       ->capture_default_str();
-  app.add_option("--max-iter", o.max_iterations, "loopy BP iteration cap")->capture_default_str();
+  app.add_option("--max-iter", o.max_iterations, "loopy BP and TRW-S iteration cap")
+      ->capture_default_str();
   app.add_option("--damping", o.damping, "loopy BP damping in [0, 1)")->capture_default_str();
   app.add_option("--max-clique-mib", o.clique_mib, "junction tree: largest clique table allowed")
       ->capture_default_str();

@@ -26,6 +26,11 @@ echo "$map" | awk '{ exit !($1 == 5 && $5 == 1 && $6 == 1) }' || fail "MAP line:
 # JSON output carries the algorithm and timing.
 "$bin" "$model" --task PR --json 2>/dev/null | grep -q '"algorithm": "tree_bp"' || fail "json"
 "$bin" "$model" --task PR --json 2>/dev/null | grep -q '"time_s"' || fail "json time"
+# TRW-S on a pairwise model: the MAP answer with its bound, the gap closed on a chain.
+printf 'MARKOV\n3\n2 3 2\n2\n2 0 1\n2 1 2\n6\n1 4 2 1 3 2\n6\n2 1 1 5 3 2\n' > "$work/chain.uai"
+[ "$("$bin" "$work/chain.uai" --task MAP --algo trws 2>/dev/null)" = \
+  "$("$bin" "$work/chain.uai" --task MAP --algo brute 2>/dev/null)" ] || fail "trws MAP differs from brute force"
+"$bin" "$work/chain.uai" --task MAP --algo trws --json 2>/dev/null | grep -q '"log10_gap"' || fail "trws json gap"
 # Output goes to a file only when complete.
 "$bin" "$model" --task MAR -o "$work/out.MAR" 2>/dev/null || fail "writing -o"
 head -1 "$work/out.MAR" | grep -q MAR || fail "-o content"
@@ -53,6 +58,8 @@ printf 'MARKOV\n2\n2 2\n1\n2 0 1\n4\n1 0 0 1\n' > "$work/equal.uai"
 echo "2 0 0 1 1" > "$work/zero.evid"
 expect_error zero-probability "probability zero" "$work/equal.uai" --evid "$work/zero.evid" --task PR
 expect_error bad-task "task" "$model" --task XYZ
+expect_error trws-mar "MAP only" "$model" --task MAR --algo trws
+expect_error trws-higher-order "pairwise model" "$model" --task MAP --algo trws
 # A failed run keeps the previous output intact.
 echo keep > "$work/keep.out"
 "$bin" "$work/short.uai" --task PR -o "$work/keep.out" 2>/dev/null

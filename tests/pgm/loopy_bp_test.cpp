@@ -170,26 +170,8 @@ TEST(LoopyBP, ComputedPotentialsGiveTheTablesBetheLogZ) {
   // graph: the Bethe log Z goes through each potential's own message kernel, so the three must
   // agree to rounding (reference kernels: no sum tolerance involved).
   std::mt19937 rng(21);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  constexpr int kStates = 40;
-  std::vector<DistancePotential::Point> points(kStates);
-  for (auto& p : points) p = {u(rng), u(rng), u(rng)};
-  const std::vector<std::pair<int, int>> cycle{{0, 1}, {1, 2}, {2, 3}, {3, 0}};
-  PairwiseMRF computed(std::vector<int>(4, kStates)), tables(std::vector<int>(4, kStates));
-  for (auto [a, b] : cycle) {
-    auto psi = std::make_shared<DistancePotential>(points, points, GaussianProfile{0.4, 0.2});
-    std::vector<double> dense;
-    for (int i = 0; i < kStates; ++i)
-      for (int j = 0; j < kStates; ++j) dense.push_back(psi->log_psi(i, j));
-    computed.add_edge(a, b, psi);
-    tables.add_edge(a, b, std::make_shared<TablePotential>(kStates, kStates, std::move(dense)));
-  }
-  for (int v = 0; v < 4; ++v) {
-    std::vector<double> unary(kStates);
-    for (double& x : unary) x = -2.0 * u(rng);
-    computed.set_unary(v, unary);
-    tables.set_unary(v, unary);
-  }
+  const auto [computed, tables] =
+      random_models::distance_cycle(4, 40, GaussianProfile{0.4, 0.2}, -2.0, rng);
   LoopyBPOptions o;
   o.tolerance = 1e-12;
   o.messages.kernel = MessageKernel::Reference;

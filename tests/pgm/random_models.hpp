@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pgm/graph.hpp"
+#include "pgm/potentials.hpp"
 
 namespace random_models {
 
@@ -78,6 +79,37 @@ inline pgm::FactorGraph random_tree_factor_graph(int n, int max_card, std::mt199
       g.add_factor(pgm::TableFactor(pgm::VarSet{var(v)},
                                     log_table(std::size_t(cards[std::size_t(v)]), rng)));
   return g;
+}
+
+// A cycle of `n` variables with `states` states each, its edges distance potentials between
+// random points in the unit cube, its unaries random in [unary_min, 0]; and the same model with
+// every potential expanded into a dense table.
+struct ComputedAndTables {
+  pgm::PairwiseMRF computed, tables;
+};
+inline ComputedAndTables distance_cycle(int n, int states, pgm::GaussianProfile profile,
+                                        double unary_min, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<pgm::DistancePotential::Point> points(static_cast<std::size_t>(states));
+  for (auto& p : points) p = {u(rng), u(rng), u(rng)};
+  const std::vector<int> cards(static_cast<std::size_t>(n), states);
+  ComputedAndTables m{pgm::PairwiseMRF(cards), pgm::PairwiseMRF(cards)};
+  for (int a = 0; a < n; ++a) {
+    auto psi = std::make_shared<pgm::DistancePotential>(points, points, profile);
+    std::vector<double> dense;
+    for (int i = 0; i < states; ++i)
+      for (int j = 0; j < states; ++j) dense.push_back(psi->log_psi(i, j));
+    m.computed.add_edge(a, (a + 1) % n, psi);
+    m.tables.add_edge(a, (a + 1) % n,
+                      std::make_shared<pgm::TablePotential>(states, states, std::move(dense)));
+  }
+  for (int v = 0; v < n; ++v) {
+    std::vector<double> unary(static_cast<std::size_t>(states));
+    for (double& x : unary) x = unary_min * u(rng);
+    m.computed.set_unary(v, unary);
+    m.tables.set_unary(v, unary);
+  }
+  return m;
 }
 
 }  // namespace random_models

@@ -18,15 +18,18 @@ const char* to_string(Algorithm algorithm) {
       return "loopy";
     case Algorithm::BruteForce:
       return "brute";
+    case Algorithm::Trws:
+      return "trws";
   }
   return "unknown";
 }
 
 Algorithm algorithm_from_string(const std::string& name) {
   for (auto a : {Algorithm::Auto, Algorithm::Tree, Algorithm::JunctionTree, Algorithm::Loopy,
-                 Algorithm::BruteForce})
+                 Algorithm::BruteForce, Algorithm::Trws})
     if (name == to_string(a)) return a;
-  throw Error("unknown algorithm '" + name + "' (expected auto, tree, jtree, loopy or brute)");
+  throw Error("unknown algorithm '" + name +
+              "' (expected auto, tree, jtree, loopy, brute or trws)");
 }
 
 InferenceResult solve(const FactorGraph& graph, const Evidence& evidence, Semiring semiring,
@@ -40,6 +43,9 @@ InferenceResult solve(const FactorGraph& graph, const Evidence& evidence, Semiri
       return loopy_bp(graph, evidence, semiring, options.loopy);
     case Algorithm::BruteForce:
       return brute_force(graph, evidence, semiring, options.brute_force);
+    case Algorithm::Trws:
+      if (semiring != Semiring::Max) throw Error("TRW-S answers MAP only");
+      return trws(graph, evidence, options.trws);
     case Algorithm::Auto:
       break;
   }

@@ -2,6 +2,7 @@
 // What every inference algorithm returns: one small, uniform answer.
 
 #include <cstddef>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -12,7 +13,7 @@ namespace pgm {
 
 struct InferenceResult {
   Semiring semiring = Semiring::Sum;
-  std::string algorithm;  // "tree_bp", "loopy_bp", "junction_tree", "brute_force"
+  std::string algorithm;  // "tree_bp", "loopy_bp", "junction_tree", "brute_force", "trws"
 
   // One distribution per variable, each summing to 1: marginals under Sum, max-marginals under Max.
   // Evidence variables are a 0/1 indicator of their observed state.
@@ -23,6 +24,9 @@ struct InferenceResult {
   // all potentials and likelihoods. Max: ln of the product at the MAP assignment.
   // Approximate algorithms give their estimate (the Bethe free energy for loopy BP).
   double log_z = 0.0;
+  // Max, TRW-S only: an upper bound on ln of the product at any assignment, so the answer's
+  // log_z is within bound - log_z of the optimum. NaN when not computed.
+  double bound = std::numeric_limits<double>::quiet_NaN();
 
   bool exact = false;     // true when the answer is exact, not an approximation
   bool converged = true;  // false when an iterative algorithm stopped at its iteration cap

@@ -8,13 +8,14 @@
 #include "pgm/infer/junction_tree.hpp"
 #include "pgm/infer/loopy_bp.hpp"
 #include "pgm/infer/tree_bp.hpp"
+#include "pgm/infer/trws.hpp"
 
 namespace pgm {
 
-enum class Algorithm { Auto, Tree, JunctionTree, Loopy, BruteForce };
+enum class Algorithm { Auto, Tree, JunctionTree, Loopy, BruteForce, Trws };
 const char* to_string(Algorithm algorithm);
 Algorithm algorithm_from_string(
-    const std::string& name);  // "auto", "tree", "jtree", "loopy", "brute"
+    const std::string& name);  // "auto", "tree", "jtree", "loopy", "brute", "trws"
 
 struct SolveOptions {
   Algorithm algorithm = Algorithm::Auto;
@@ -22,9 +23,11 @@ struct SolveOptions {
   JunctionTreeOptions junction_tree;
   LoopyBPOptions loopy;
   BruteForceOptions brute_force;
+  TrwsOptions trws;
 };
 
-// Runs the chosen algorithm; with Auto, InferenceResult::algorithm and ::exact say what ran.
+// Runs the chosen algorithm (TRW-S: MAP only, else an Error); with Auto, InferenceResult::algorithm
+// and ::exact say what ran.
 InferenceResult solve(const FactorGraph& graph, const Evidence& evidence, Semiring semiring,
                       const SolveOptions& options = {});
 
