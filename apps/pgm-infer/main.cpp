@@ -27,6 +27,7 @@ struct Options {
   int threads = 0;
   double tolerance = 1e-9, damping = 0.0, clique_mib = 1024.0;
   std::size_t max_iterations = 10000;
+  pgm::GibbsOptions gibbs;
 };
 
 pgm::FactorGraph read_model(const std::filesystem::path& path) {
@@ -74,6 +75,9 @@ int run(const Options& o) {
   solve.loopy.messages.kernel = solve.tree.messages.kernel = solve.trws.messages.kernel =
       pgm::message_kernel_from_string(o.kernel);
   solve.trws.max_iterations = o.max_iterations;
+  solve.gibbs = o.gibbs;
+  if (solve.algorithm == pgm::Algorithm::Gibbs && *task == pgm::UaiTask::PR)
+    throw pgm::Error("Gibbs sampling does not estimate Z: use it for MAR");
   if (!(o.clique_mib > 0)) throw pgm::Error("--max-clique-mib must be positive");
   solve.junction_tree.max_clique_bytes = static_cast<std::size_t>(o.clique_mib * 1024 * 1024);
 
@@ -98,6 +102,8 @@ int run(const Options& o) {
     if (!r.exact)
       std::cerr << (r.converged ? ", converged" : ", NOT converged") << " after " << r.iterations
                 << " iterations, residual " << r.residual << ")";
+    if (r.algorithm == "gibbs")
+      std::cerr << ", R-hat " << r.r_hat << ", effective samples " << r.ess;
     if (std::isfinite(r.bound))
       std::cerr << ", bound " << r.bound << " (gap " << r.bound - r.log_z << ")";
     std::cerr << '\n';
@@ -119,6 +125,11 @@ int run(const Options& o) {
         a["iterations"] = r.iterations;
         a["residual"] = r.residual;
         a["kernels"] = r.kernels;
+        if (std::isfinite(r.r_hat))  // Gibbs: across chains; null when they stay apart
+          a["r_hat"] = r.r_hat;
+        else if (r.algorithm == "gibbs")
+          a["r_hat"] = nullptr;
+        if (std::isfinite(r.ess)) a["effective_samples"] = r.ess;
         if (std::isfinite(r.bound)) {  // TRW-S: the score is within `gap` of the optimum
           a["log10_bound"] = r.bound / std::log(10.0);
           a["log10_gap"] = (r.bound - r.log_z) / std::log(10.0);
@@ -149,7 +160,8 @@ int main(int argc, char** argv) {
   app.add_option("model", o.model, "model file (.uai or .fg)")->required();
   app.add_option("--evid", o.evidence, "UAI evidence file (any dialect)");
   app.add_option("--task", o.task, "PR (log10 Z), MAR (marginals) or MAP (assignment)")->required();
-  app.add_option("--algo", o.algo, "auto, tree, jtree, loopy, brute or trws (MAP only)")
+  app.add_option("--algo", o.algo,
+                 "auto, tree, jtree, loopy, brute, trws (MAP only) or gibbs (MAR only)")
       ->capture_default_str();
   app.add_option("-o,--output", o.output, "output file (default: standard output)");
   app.add_flag("--json", o.json, "write JSON with the algorithm, convergence and timing");
@@ -161,6 +173,18 @@ int main(int argc, char** argv) {
   app.add_option("--max-iter", o.max_iterations, "loopy BP and TRW-S iteration cap")
       ->capture_default_str();
   app.add_option("--damping", o.damping, "loopy BP damping in [0, 1)")->capture_default_str();
+  app.add_option("--chains", o.gibbs.chains, "Gibbs: independent chains")
+      ->check(CLI::Range(std::size_t(1), std::size_t(1024)))
+      ->capture_default_str();
+  app.add_option("--samples", o.gibbs.samples, "Gibbs: kept sweeps per chain")
+      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 32))
+      ->capture_default_str();
+  app.add_option("--burn-in", o.gibbs.burn_in, "Gibbs: sweeps dropped first")
+      ->capture_default_str();
+  app.add_option("--thin", o.gibbs.thin, "Gibbs: keep every N-th sweep")
+      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 20))
+      ->capture_default_str();
+  app.add_option("--seed", o.gibbs.seed, "Gibbs: chain c uses seed + c")->capture_default_str();
   app.add_option("--max-clique-mib", o.clique_mib, "junction tree: largest clique table allowed")
       ->capture_default_str();
   app.add_option("--kernel", o.kernel, "message kernel: auto, reference, dense_table, ...")

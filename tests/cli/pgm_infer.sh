@@ -31,6 +31,14 @@ printf 'MARKOV\n3\n2 3 2\n2\n2 0 1\n2 1 2\n6\n1 4 2 1 3 2\n6\n2 1 1 5 3 2\n' > "
 [ "$("$bin" "$work/chain.uai" --task MAP --algo trws 2>/dev/null)" = \
   "$("$bin" "$work/chain.uai" --task MAP --algo brute 2>/dev/null)" ] || fail "trws MAP differs from brute force"
 "$bin" "$work/chain.uai" --task MAP --algo trws --json 2>/dev/null | grep -q '"log10_gap"' || fail "trws json gap"
+# Gibbs: marginals near the exact ones (0.02), the same for a seed, R-hat in the JSON.
+g1=$("$bin" "$model" --evid "$model.evid" --task MAR --algo gibbs --samples 20000 2>/dev/null | sed -n 2p)
+g2=$("$bin" "$model" --evid "$model.evid" --task MAR --algo gibbs --samples 20000 2>/dev/null | sed -n 2p)
+[ "$g1" = "$g2" ] || fail "gibbs is not deterministic for a seed"
+echo "$mar" | sed -n 2p | awk -v g="$g1" '{ n = split(g, b, " "); for (i = 1; i <= NF; i++) {
+  d = $i - b[i]; if (d < 0) d = -d; if (d > 0.02) exit 1 } }' || fail "gibbs MAR $g1 far from $mar"
+"$bin" "$model" --task MAR --algo gibbs --samples 1000 --json 2>/dev/null | grep -q '"r_hat"' ||
+  fail "gibbs json r_hat"
 # Output goes to a file only when complete.
 "$bin" "$model" --task MAR -o "$work/out.MAR" 2>/dev/null || fail "writing -o"
 head -1 "$work/out.MAR" | grep -q MAR || fail "-o content"
@@ -59,6 +67,8 @@ echo "2 0 0 1 1" > "$work/zero.evid"
 expect_error zero-probability "probability zero" "$work/equal.uai" --evid "$work/zero.evid" --task PR
 expect_error bad-task "task" "$model" --task XYZ
 expect_error trws-mar "MAP only" "$model" --task MAR --algo trws
+expect_error gibbs-pr "does not estimate Z" "$model" --task PR --algo gibbs
+expect_error gibbs-map "MAR only" "$model" --task MAP --algo gibbs
 expect_error trws-higher-order "pairwise model" "$model" --task MAP --algo trws
 # A failed run keeps the previous output intact.
 echo keep > "$work/keep.out"

@@ -18,14 +18,6 @@ using namespace pgm;
 
 namespace {
 
-double max_marginal_error(const InferenceResult& a, const InferenceResult& b) {
-  double e = 0.0;
-  for (std::size_t v = 0; v < a.beliefs.size(); ++v)
-    for (std::size_t k = 0; k < a.beliefs[v].size(); ++k)
-      e = std::max(e, std::abs(a.beliefs[v][k] - b.beliefs[v][k]));
-  return e;
-}
-
 // An Ising-like grid with couplings of strength `coupling` and random fields.
 PairwiseMRF ising_grid(int rows, int cols, double coupling, std::mt19937& rng) {
   PairwiseMRF m(std::vector<int>(std::size_t(rows * cols), 2));
@@ -59,7 +51,7 @@ TEST(LoopyBP, ExactOnTreesForBothSchedules) {
       EXPECT_TRUE(r.converged);
       EXPECT_FALSE(r.exact);
       // Tolerance: converged to 1e-13 in message max-norm; beliefs then agree to ~1e-12.
-      EXPECT_LT(max_marginal_error(r, exact), 1e-10);
+      EXPECT_LT(random_models::max_marginal_error(r, exact), 1e-10);
       EXPECT_NEAR(r.log_z, exact.log_z, 1e-9);
     }
   }
@@ -93,7 +85,7 @@ TEST(LoopyBP, WeakCouplingGridIsCloseToExact) {
     const auto r = loopy_bp(mrf, {}, Semiring::Sum, o);
     EXPECT_TRUE(r.converged);
     EXPECT_LT(r.residual, o.tolerance);
-    EXPECT_LT(max_marginal_error(r, exact), 0.02);
+    EXPECT_LT(random_models::max_marginal_error(r, exact), 0.02);
     EXPECT_NEAR(r.log_z, exact.log_z, 0.05);
   }
 }
@@ -121,7 +113,7 @@ TEST(LoopyBP, DampingReachesTheSameFixedPoint) {
   const auto a = loopy_bp(mrf, {}, Semiring::Sum, plain);
   const auto b = loopy_bp(mrf, {}, Semiring::Sum, damped);
   ASSERT_TRUE(a.converged && b.converged);
-  EXPECT_LT(max_marginal_error(a, b), 1e-9);
+  EXPECT_LT(random_models::max_marginal_error(a, b), 1e-9);
   EXPECT_GT(b.iterations, a.iterations);
 }
 
@@ -137,7 +129,7 @@ TEST(LoopyBP, EvidenceAndFactorGraphs) {
   LoopyBPOptions o;
   o.tolerance = 1e-13;
   const auto r = loopy_bp(g, ev, Semiring::Sum, o);
-  EXPECT_LT(max_marginal_error(r, exact), 1e-10);
+  EXPECT_LT(random_models::max_marginal_error(r, exact), 1e-10);
   EXPECT_NEAR(r.log_z, exact.log_z, 1e-9);
   EXPECT_DOUBLE_EQ(r.beliefs[0][0], 1.0);
 }

@@ -1,12 +1,14 @@
 #pragma once
 // Random small models for property tests against brute force.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
 
 #include "pgm/graph.hpp"
+#include "pgm/infer/result.hpp"
 #include "pgm/potentials.hpp"
 
 namespace random_models {
@@ -79,6 +81,15 @@ inline pgm::FactorGraph random_tree_factor_graph(int n, int max_card, std::mt199
       g.add_factor(pgm::TableFactor(pgm::VarSet{var(v)},
                                     log_table(std::size_t(cards[std::size_t(v)]), rng)));
   return g;
+}
+
+// The largest difference between two results' beliefs.
+inline double max_marginal_error(const pgm::InferenceResult& a, const pgm::InferenceResult& b) {
+  double e = 0.0;
+  for (std::size_t v = 0; v < a.beliefs.size(); ++v)
+    for (std::size_t k = 0; k < a.beliefs[v].size(); ++k)
+      e = std::max(e, std::abs(a.beliefs[v][k] - b.beliefs[v][k]));
+  return e;
 }
 
 // A cycle of `n` variables with `states` states each, its edges distance potentials between

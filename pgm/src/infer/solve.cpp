@@ -20,16 +20,18 @@ const char* to_string(Algorithm algorithm) {
       return "brute";
     case Algorithm::Trws:
       return "trws";
+    case Algorithm::Gibbs:
+      return "gibbs";
   }
   return "unknown";
 }
 
 Algorithm algorithm_from_string(const std::string& name) {
   for (auto a : {Algorithm::Auto, Algorithm::Tree, Algorithm::JunctionTree, Algorithm::Loopy,
-                 Algorithm::BruteForce, Algorithm::Trws})
+                 Algorithm::BruteForce, Algorithm::Trws, Algorithm::Gibbs})
     if (name == to_string(a)) return a;
   throw Error("unknown algorithm '" + name +
-              "' (expected auto, tree, jtree, loopy, brute or trws)");
+              "' (expected auto, tree, jtree, loopy, brute, trws or gibbs)");
 }
 
 InferenceResult solve(const FactorGraph& graph, const Evidence& evidence, Semiring semiring,
@@ -46,6 +48,9 @@ InferenceResult solve(const FactorGraph& graph, const Evidence& evidence, Semiri
     case Algorithm::Trws:
       if (semiring != Semiring::Max) throw Error("TRW-S answers MAP only");
       return trws(graph, evidence, options.trws);
+    case Algorithm::Gibbs:
+      if (semiring != Semiring::Sum) throw Error("Gibbs sampling answers MAR only");
+      return gibbs(graph, evidence, options.gibbs);
     case Algorithm::Auto:
       break;
   }

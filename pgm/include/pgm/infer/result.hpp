@@ -13,7 +13,7 @@ namespace pgm {
 
 struct InferenceResult {
   Semiring semiring = Semiring::Sum;
-  std::string algorithm;  // "tree_bp", "loopy_bp", "junction_tree", "brute_force", "trws"
+  std::string algorithm;  // "tree_bp", "loopy_bp", "junction_tree", "brute_force", "trws", "gibbs"
 
   // One distribution per variable, each summing to 1: marginals under Sum, max-marginals under Max.
   // Evidence variables are a 0/1 indicator of their observed state.
@@ -27,6 +27,10 @@ struct InferenceResult {
   // Max, TRW-S only: an upper bound on ln of the product at any assignment, so the answer's
   // log_z is within bound - log_z of the optimum. NaN when not computed.
   double bound = std::numeric_limits<double>::quiet_NaN();
+  // Gibbs only: the largest R-hat across chains and the smallest effective sample size over
+  // the state probabilities; NaN when not computed.
+  double r_hat = std::numeric_limits<double>::quiet_NaN();
+  double ess = std::numeric_limits<double>::quiet_NaN();
 
   bool exact = false;     // true when the answer is exact, not an approximation
   bool converged = true;  // false when an iterative algorithm stopped at its iteration cap

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "pgm/infer/brute_force.hpp"
+#include "pgm/infer/gibbs.hpp"
 #include "pgm/infer/junction_tree.hpp"
 #include "pgm/infer/loopy_bp.hpp"
 #include "pgm/infer/tree_bp.hpp"
@@ -12,10 +13,10 @@
 
 namespace pgm {
 
-enum class Algorithm { Auto, Tree, JunctionTree, Loopy, BruteForce, Trws };
+enum class Algorithm { Auto, Tree, JunctionTree, Loopy, BruteForce, Trws, Gibbs };
 const char* to_string(Algorithm algorithm);
 Algorithm algorithm_from_string(
-    const std::string& name);  // "auto", "tree", "jtree", "loopy", "brute", "trws"
+    const std::string& name);  // "auto", "tree", "jtree", "loopy", "brute", "trws", "gibbs"
 
 struct SolveOptions {
   Algorithm algorithm = Algorithm::Auto;
@@ -24,10 +25,11 @@ struct SolveOptions {
   LoopyBPOptions loopy;
   BruteForceOptions brute_force;
   TrwsOptions trws;
+  GibbsOptions gibbs;
 };
 
-// Runs the chosen algorithm (TRW-S: MAP only, else an Error); with Auto, InferenceResult::algorithm
-// and ::exact say what ran.
+// Runs the chosen algorithm (TRW-S: MAP only, Gibbs: marginals only, else an Error); with Auto,
+// InferenceResult::algorithm and ::exact say what ran.
 InferenceResult solve(const FactorGraph& graph, const Evidence& evidence, Semiring semiring,
                       const SolveOptions& options = {});
 
