@@ -92,6 +92,9 @@ CLI::App* add_register_command(CLI::App& app, mocapreg::RegisterArgs& reg) {
   add_mesh_units_option(r, req.mesh_units);
   r->add_option("--export-ply", reg.export_ply,
                 "PLY of the mesh with found (red) and prior (blue) points");
+  r->add_option("--export-glb", reg.export_glb,
+                "glTF binary of the mesh with the found vertices as spheres (green trusted, red "
+                "flagged, orange no confidence) and the priors (blue)");
   add_method_options(r, req);
   r->add_flag("-q,--quiet", reg.quiet, "no progress on standard error");
   return r;

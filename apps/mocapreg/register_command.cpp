@@ -6,6 +6,30 @@ namespace mocapreg {
 
 using namespace registration;
 
+namespace {
+
+// The found vertex of each marker, coloured by its confidence, and the prior it started from.
+std::vector<LabelledPoint> scene_points(const TrialRegistration& out) {
+  std::vector<LabelledPoint> points;
+  for (const PlacedMarker& m : out.result.markers) {
+    std::array<unsigned char, 3> rgb{255, 150, 30};  // no confidence computed
+    std::string label = m.name + " vertex " + std::to_string(m.vertex);
+    if (m.confidence >= 0.0) {
+      rgb = m.confidence >= kTrustedConfidence ? std::array<unsigned char, 3>{40, 190, 60}
+                                               : std::array<unsigned char, 3>{230, 40, 40};
+      label += " confidence " + std::to_string(m.confidence).substr(0, 4);
+    }
+    points.push_back({label, m.position, rgb});
+    if (m.prior_vertex >= 0)
+      points.push_back({m.name + " prior vertex " + std::to_string(m.prior_vertex),
+                        out.mesh.V.row(m.prior_vertex).transpose(),
+                        {60, 110, 255}});
+  }
+  return points;
+}
+
+}  // namespace
+
 int run_register(const RegisterArgs& a) {
   RegistrationRequest request = a.request;
   if (!a.quiet)
@@ -21,6 +45,8 @@ int run_register(const RegisterArgs& a) {
     }
     write_ply(a.export_ply, out.mesh, points, out.mesh.file_unit);
   }
+  if (!a.export_glb.empty())
+    write_glb(a.export_glb, out.mesh, scene_points(out), 0.008 * mesh_height(out.mesh));
   write_result(a.output, out.result, out.info);
   if (!a.quiet) {
     std::cerr << "mocapreg: placed " << out.result.markers.size() << " markers from "

@@ -11,6 +11,7 @@ struct RegisterArgs {
   registration::RegistrationRequest request;
   std::string output;      // RESULT.json
   std::string export_ply;  // a PLY of the mesh with the found and prior points, when set
+  std::string export_glb;  // the same as a glTF binary scene, spheres coloured by confidence
   bool quiet = false;
 };
 

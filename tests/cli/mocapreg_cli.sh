@@ -19,7 +19,10 @@ done
 
 # register: all 41 markers, positions, steps; the PLY has the mesh and two points per marker.
 "$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" \
-  --frame 2 -o "$work/r.json" --export-ply "$work/r.ply" 2> "$work/log" || { cat "$work/log"; fail "register"; }
+  --frame 2 -o "$work/r.json" --export-ply "$work/r.ply" --export-glb "$work/r.glb" 2> "$work/log" ||
+  { cat "$work/log"; fail "register"; }
+[ "$(head -c 4 "$work/r.glb")" = glTF ] || fail "--export-glb did not write a glTF binary"
+"$bin" info "$work/r.glb" 2>&1 | grep -q "LELB vertex" || fail "the glTF scene lacks a sphere per marker"
 [ "$(grep -c '"prior_vertex"' "$work/r.json")" = 41 ] || fail "RESULT.json does not list 41 markers"
 grep -q '"position"' "$work/r.json" && grep -q '"timing_s"' "$work/r.json" || fail "RESULT.json fields"
 grep -q '"frame": 2' "$work/r.json" || fail "RESULT.json frame"

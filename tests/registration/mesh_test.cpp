@@ -23,10 +23,12 @@
 
 namespace {
 
+using registration::LabelledPoint;
 using registration::LengthUnit;
 using registration::MeshReadOptions;
 using registration::read_mesh;
 using registration::TriMesh;
+using registration::write_glb;
 
 constexpr const char* kBaseMesh = "mesh/base.obj";
 
@@ -787,3 +789,33 @@ TEST(MeshWriters, PlyHoldsTheMeshThenTheColouredPoints) {
 }
 
 }  // namespace
+
+TEST(GlbWriter, AssimpReadsTheMeshAndOneSpherePerPoint) {
+  const auto dir = test_support::temp_dir("mesh-glb");
+  TriMesh mesh;
+  mesh.V = (Eigen::MatrixX3d(4, 3) << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1).finished();
+  mesh.F = (Eigen::MatrixX3i(4, 3) << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3).finished();
+  const std::vector<LabelledPoint> points{{"LELB vertex 1", {1, 0, 0}, {40, 190, 60}},
+                                          {"LELB prior vertex 2", {0, 1, 0}, {60, 110, 255}}};
+  const auto path = dir / "scene.glb";
+  write_glb(path, mesh, points, 0.05);
+  // Read back through assimp's glTF importer: each mesh becomes a group, in order.
+  const TriMesh back = read_mesh(path);
+  ASSERT_EQ(back.group_names.size(), 3u);
+  EXPECT_EQ(back.group_names[1], "LELB vertex 1");
+  EXPECT_EQ(back.group_names[2], "LELB prior vertex 2");
+  const Eigen::Index sphere = (back.num_vertices() - 4) / 2;
+  ASSERT_GT(sphere, 0);
+  EXPECT_EQ(back.num_vertices(), 4 + 2 * sphere);
+  // The mesh comes first, in its order; each sphere's vertices lie 0.05 m from its point
+  // (glTF stores floats: 1e-6 m).
+  EXPECT_LT((back.V.topRows(4) - mesh.V).cwiseAbs().maxCoeff(), 1e-6);
+  for (Eigen::Index v = 4; v < 4 + sphere; ++v)
+    EXPECT_NEAR((back.V.row(v) - Eigen::RowVector3d(1, 0, 0)).norm(), 0.05, 1e-6);
+  // A bad point leaves no file behind.
+  const auto bad = dir / "bad.glb";
+  EXPECT_THROW(write_glb(bad, mesh, {{"x", Eigen::Vector3d::Constant(NAN), {0, 0, 0}}}, 0.05),
+               pgm::Error);
+  EXPECT_THROW(write_glb(bad, mesh, points, 0.0), pgm::Error);
+  EXPECT_FALSE(std::filesystem::exists(bad));
+}

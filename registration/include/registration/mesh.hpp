@@ -107,6 +107,18 @@ struct ColouredPoint {
 void write_ply(const std::filesystem::path& path, const TriMesh& mesh,
                const std::vector<ColouredPoint>& points, LengthUnit unit = LengthUnit::Metre);
 
+// A glTF binary scene (.glb), which Blender and every glTF viewer open: the mesh (grey) and each
+// labelled point as a sphere of `radius` metres in its colour, in a node named by its label.
+// Lengths in metres (glTF's unit). Written to a temporary file and renamed; throws as write_ply
+// does, and for a radius that is not positive.
+struct LabelledPoint {
+  std::string label;
+  Eigen::Vector3d position;
+  std::array<unsigned char, 3> rgb;
+};
+void write_glb(const std::filesystem::path& path, const TriMesh& mesh,
+               const std::vector<LabelledPoint>& points, double radius);
+
 // A Wavefront OBJ of the mesh (for generated meshes), in `unit`, written atomically: `v` lines in
 // vertex order, `f` lines (1-based) in face order, with a `g` line wherever the group changes.
 // read_mesh gives the same vertices, faces and groups back (group names in order of first use).
