@@ -29,10 +29,12 @@ struct Options {
   std::size_t max_iterations = 10000;
 };
 
-pgm::FactorGraph read_model(const std::filesystem::path& path) {
+// The model's tables together get the clique budget (--max-clique-mib): a file declaring more is
+// refused before its tables are allocated.
+pgm::FactorGraph read_model(const std::filesystem::path& path, std::size_t budget_bytes) {
   if (!std::filesystem::exists(path)) throw pgm::Error(path.string() + ": no such file");
-  if (path.extension() == ".fg") return pgm::read_libdai_fg(path);
-  return pgm::read_uai_model(path).graph;
+  if (path.extension() == ".fg") return pgm::read_libdai_fg(path, budget_bytes);
+  return pgm::read_uai_model(path, budget_bytes).graph;
 }
 
 nlohmann::json answer_json(pgm::UaiTask task, const pgm::InferenceResult& r) {
@@ -77,7 +79,7 @@ int run(const Options& o) {
   solve.junction_tree.max_clique_bytes = static_cast<std::size_t>(o.clique_mib * 1024 * 1024);
 
   const auto start = std::chrono::steady_clock::now();
-  const pgm::FactorGraph graph = read_model(o.model);
+  const pgm::FactorGraph graph = read_model(o.model, solve.junction_tree.max_clique_bytes);
   std::vector<pgm::Evidence> samples{pgm::Evidence{}};
   if (!o.evidence.empty()) {
     if (!std::filesystem::exists(o.evidence)) throw pgm::Error(o.evidence + ": no such file");

@@ -53,6 +53,13 @@ printf 'MARKOV\n2\n2 2\n1\n2 0 1\n4\n1 0 0 1\n' > "$work/equal.uai"
 echo "2 0 0 1 1" > "$work/zero.evid"
 expect_error zero-probability "probability zero" "$work/equal.uai" --evid "$work/zero.evid" --task PR
 expect_error bad-task "task" "$model" --task XYZ
+# A model whose tables together exceed --max-clique-mib is refused while it is read, before its
+# tables are allocated: this 30-byte .fg declares 1.9 GB (issue 14), over the default 1024 MiB.
+printf '\n1\n4 22\n1\n2\n0 2\n2\n777\n77748\n0\n' > "$work/huge.fg"
+expect_error model-budget "huge.fg:.*budget" "$work/huge.fg" --task PR
+printf 'MARKOV\n1\n200000\n1\n1 0\n' > "$work/big.uai"
+expect_error model-budget-option "big.uai:5:.*budget of 1048576 bytes" "$work/big.uai" --task PR \
+  --max-clique-mib 1
 # A failed run keeps the previous output intact.
 echo keep > "$work/keep.out"
 "$bin" "$work/short.uai" --task PR -o "$work/keep.out" 2>/dev/null

@@ -8,6 +8,7 @@
 #include "enumerate.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -188,6 +189,47 @@ TEST(LibdaiFgErrors, EveryRule) {
   expect_fg_error("2\n\n1\n0\n2\n1\n0 1\n", 7, {"ends early", "factor 1"});
   expect_fg_error("1\n\n1\n0\n2\n1\n0 1\n\n7\n", 9, {"unexpected '7'", "after the last factor"});
   expect_fg_error("one\n", 1, {"number of factors", "one"});
+}
+
+// Issue 14, found by libFuzzer: 30 bytes declaring one factor of 2 x 2 x 777 x 77748 states
+// (241.6 million entries, 1.9 GB) made the reader build the table and copy it (3.9 GB), and the
+// budget held per table: three factors of 2^27 states in 52 bytes reached 4.4 GB. Now the
+// tables together get the model budget (1 GiB by default), checked before anything is allocated.
+TEST(LibdaiFgBudget, RefusesModelsBeyondTheBudgetBeforeAllocating) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string one_factor = "\n1\n4 22\n1\n2\n0 2\n2\n777\n77748\n0\n";
+  ASSERT_EQ(one_factor.size(), 30u);
+  try {
+    fg_from(one_factor, "fuzzed.fg");
+    FAIL() << "expected MemoryBudgetError";
+  } catch (const MemoryBudgetError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("fuzzed.fg:"), std::string::npos) << what;
+    EXPECT_NE(what.find("factor 0 (of 1)"), std::string::npos) << what;
+    EXPECT_NE(what.find("budget of 1073741824 bytes"), std::string::npos) << what;
+  }
+  // 2^27 states is exactly 1 GiB of doubles: the first table fits, the second does not.
+  const std::string three_factors =
+      "3\n1\n0\n134217728\n0\n1\n1\n134217728\n0\n1\n2\n134217728\n0\n";
+  try {
+    fg_from(three_factors, "three.fg");
+    FAIL() << "expected MemoryBudgetError";
+  } catch (const MemoryBudgetError& e) {
+    EXPECT_NE(std::string(e.what()).find("three.fg:8: factor 1 (of 3)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+}
+
+TEST(LibdaiFgBudget, TheBudgetIsTheCallersAndExactlyAtItIsAllowed) {
+  // Tables of 2 x 3 and 3 entries: 9 doubles, 72 bytes.
+  const std::string text = "2\n2\n0 1\n2 3\n1\n0 1\n1\n1\n3\n1\n2 0.5\n";
+  std::istringstream at(text), below(text);
+  const FactorGraph graph = read_libdai_fg_from(at, "at.fg", 72);
+  EXPECT_EQ(graph.factor(0).size() + graph.factor(1).size(), 9u);
+  EXPECT_DOUBLE_EQ(graph.factor(0)[0], 0.0);
+  EXPECT_EQ(graph.factor(0)[1], -INFINITY);
+  EXPECT_THROW(read_libdai_fg_from(below, "below.fg", 71), MemoryBudgetError);
 }
 
 TEST(LibdaiFgFuzz, TruncatedAndCorruptedFilesParseOrThrow) {

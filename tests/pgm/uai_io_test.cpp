@@ -257,6 +257,30 @@ TEST(UaiModelErrors, TrailingGarbage) {
                      {"unexpected '0.5'", "after the last table"});
 }
 
+// Issue 14: the libDAI reader's budget held per table; the UAI reader had none but 2^50 entries
+// per table. The tables together now get the model budget (1 GiB by default), checked after the
+// scopes and before any table is allocated, naming the factor that goes beyond it.
+TEST(UaiModelBudget, TablesTogetherAreCheckedBeforeAnyIsAllocated) {
+  // Two tables of 2^27 entries: each is exactly 1 GiB of doubles, both together are not.
+  try {
+    model_from("MARKOV\n2\n134217728 134217728\n2\n1 0\n1 1\n", "two.uai");
+    FAIL() << "expected MemoryBudgetError";
+  } catch (const MemoryBudgetError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("two.uai:6: factor 1 (of 2)"), std::string::npos) << what;
+    EXPECT_NE(what.find("budget of 1073741824 bytes"), std::string::npos) << what;
+  }
+  // One table of 2^27 x 2^27 entries, whose product overflows nothing on the way to the error.
+  EXPECT_THROW(model_from("MARKOV\n2\n134217728 134217728\n1\n2 0 1\n"), MemoryBudgetError);
+  // The caller's budget, exactly at it allowed: tables of 2 x 3 and 3 entries are 72 bytes.
+  const std::string text = "MARKOV\n2\n2 3\n2\n2 0 1\n1 1\n6\n1 2 3 4 5 6\n3\n1 0 2\n";
+  std::istringstream at(text), below(text);
+  const UaiModel model = read_uai_model_from(at, "at.uai", 72);
+  EXPECT_DOUBLE_EQ(model.graph.factor(0)[5], std::log(6.0));
+  EXPECT_EQ(model.graph.factor(1)[1], -INFINITY);
+  EXPECT_THROW(read_uai_model_from(below, "below.uai", 71), MemoryBudgetError);
+}
+
 // ---- evidence ---------------------------------------------------------------------------------
 
 class UaiEvidence : public ::testing::Test {

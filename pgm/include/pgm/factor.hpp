@@ -18,6 +18,11 @@ namespace pgm {
 // states a pairwise table is 4.6 GB of doubles, which is what computed potentials are for.
 inline constexpr std::size_t kDefaultTableBudgetBytes = std::size_t{2} << 30;
 
+// What the model readers (UAI, libDAI .fg) allow all of a file's dense tables together, unless a
+// caller passes another budget. It equals the junction tree's default clique budget, and
+// pgm-infer passes its --max-clique-mib to both.
+inline constexpr std::size_t kDefaultModelBudgetBytes = std::size_t{1} << 30;
+
 // Bytes a dense double table over `scope` needs; throws MemoryBudgetError (naming the size and
 // suggesting a computed potential) when it exceeds `budget_bytes`.
 std::size_t checked_table_bytes(const VarSet& scope,

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "io/table_layout.hpp"
 #include "io/tokenizer.hpp"
 #include "pgm/error.hpp"
 #include "pgm/io/atomic_file.hpp"
@@ -36,10 +37,14 @@ std::string factor_name(std::size_t f, std::size_t m) {
   return "factor " + std::to_string(f) + " (of " + std::to_string(m) + ")";
 }
 
-FactorGraph parse_fg(Tokenizer& in) {
+FactorGraph parse_fg(Tokenizer& in, std::size_t budget_bytes) {
   const auto m = static_cast<std::size_t>(in.next_int("the number of factors", 0));
   std::vector<RawFactor> raw;
   std::map<long long, LabelInfo> labels;
+  // The model's tables all together, checked against the budget as each factor's domain sizes
+  // are read, before anything is allocated for it: 30 bytes can declare a 2 GB table.
+  const std::size_t max_entries = budget_bytes / sizeof(double);
+  std::size_t total = 0;
   for (std::size_t f = 0; f < m; ++f) {
     const std::string name = factor_name(f, m);
     RawFactor factor;
@@ -53,8 +58,12 @@ FactorGraph parse_fg(Tokenizer& in) {
           in.fail(t.line, name + " lists variable label " + std::to_string(label) + " twice");
       factor.labels.push_back(label);
     }
-    // Tables beyond the default memory budget are refused before anything is allocated.
-    constexpr std::size_t kMaxStates = kDefaultTableBudgetBytes / sizeof(double);
+    const auto over_budget = [&](std::size_t line) {
+      throw MemoryBudgetError(in.file() + ":" + std::to_string(line) + ": " + name +
+                              " brings the model's tables beyond the budget of " +
+                              std::to_string(budget_bytes) + " bytes (" +
+                              std::to_string(max_entries) + " entries in all)");
+    };
     for (long long j = 0; j < k; ++j) {
       const long long label = factor.labels[static_cast<std::size_t>(j)];
       const Token t = in.next("the domain size of label " + std::to_string(label) + " in " + name);
@@ -68,13 +77,13 @@ FactorGraph parse_fg(Tokenizer& in) {
                             factor_name(it->second.factor, m) + " (line " +
                             std::to_string(it->second.line) + ") gives it " +
                             std::to_string(it->second.card));
-      if (factor.states > kMaxStates / static_cast<std::size_t>(card))
-        throw MemoryBudgetError(in.file() + ":" + std::to_string(t.line) + ": " + name +
-                                " has more than " + std::to_string(kMaxStates) +
-                                " table entries, beyond the dense-table memory budget");
+      if (factor.states > (max_entries - total) / static_cast<std::size_t>(card))
+        over_budget(t.line);
       factor.states *= static_cast<std::size_t>(card);
       factor.cards.push_back(card);
     }
+    if (factor.states > max_entries - total) over_budget(in.line());
+    total += factor.states;
     const auto nnz = static_cast<std::size_t>(in.next_int(
         "the number of listed entries of " + name, 0, static_cast<long long>(factor.states)));
     std::vector<bool> listed(factor.states, false);
@@ -98,13 +107,23 @@ FactorGraph parse_fg(Tokenizer& in) {
   std::map<long long, int> index_of;
   for (const auto& [label, info] : labels)
     index_of[label] = graph.add_variable(info.card, std::to_string(label));
-  std::vector<double> values;
   for (const RawFactor& factor : raw) {
     std::vector<Var> scope;
     for (long long label : factor.labels) scope.push_back(graph.var(index_of.at(label)));
-    values.assign(factor.states, 0.0);
-    for (const auto& [index, value] : factor.entries) values[index] = value;
-    graph.add_factor(TableFactor::from_values(scope, values, TableOrder::FirstFastest));
+    // Each listed entry goes straight to its place in the engine's layout; the file's index
+    // lists the first variable fastest.
+    const auto stride = io_detail::engine_strides(scope);
+    std::vector<double> log_values(factor.states, -INFINITY);
+    for (const auto& [index, value] : factor.entries) {
+      std::size_t own = 0, rest = index;
+      for (std::size_t k = 0; k < scope.size(); ++k) {
+        const auto card = static_cast<std::size_t>(scope[k].card);
+        own += rest % card * stride[k];
+        rest /= card;
+      }
+      log_values[own] = std::log(value);
+    }
+    graph.add_factor(TableFactor(VarSet(std::move(scope)), std::move(log_values)));
   }
   return graph;
 }
@@ -130,14 +149,15 @@ std::vector<unsigned long long> labels_for(const FactorGraph& graph) {
 
 }  // namespace
 
-FactorGraph read_libdai_fg(const std::filesystem::path& file) {
+FactorGraph read_libdai_fg(const std::filesystem::path& file, std::size_t budget_bytes) {
   Tokenizer in(io_detail::read_text(file), file.string(), '#');
-  return parse_fg(in);
+  return parse_fg(in, budget_bytes);
 }
 
-FactorGraph read_libdai_fg_from(std::istream& stream, const std::string& name) {
+FactorGraph read_libdai_fg_from(std::istream& stream, const std::string& name,
+                                std::size_t budget_bytes) {
   Tokenizer in(io_detail::read_text(stream, name), name, '#');
-  return parse_fg(in);
+  return parse_fg(in, budget_bytes);
 }
 
 void write_libdai_fg(std::ostream& out, const FactorGraph& graph) {

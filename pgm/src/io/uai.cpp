@@ -10,6 +10,7 @@
 #include <limits>
 #include <string>
 
+#include "io/table_layout.hpp"
 #include "io/tokenizer.hpp"
 #include "pgm/error.hpp"
 #include "pgm/io/atomic_file.hpp"
@@ -20,9 +21,6 @@ namespace {
 
 using io_detail::Token;
 using io_detail::Tokenizer;
-
-// Tables larger than this cannot be meant: it stops a corrupt size from overflowing.
-constexpr unsigned long long kMaxTableEntries = 1ULL << 50;
 
 std::string factor_name(std::size_t f, std::size_t m) {
   return "factor " + std::to_string(f) + " (of " + std::to_string(m) + ")";
@@ -41,7 +39,7 @@ std::string scope_text(const std::vector<Var>& scope) {
   return "scope (" + vars + ") with domain sizes " + (cards.empty() ? "()" : cards);
 }
 
-UaiModel parse_model(Tokenizer& in) {
+UaiModel parse_model(Tokenizer& in, std::size_t budget_bytes) {
   UaiModel model;
   const Token header = in.next("the header word MARKOV or BAYES");
   std::string type(header.text);
@@ -85,16 +83,33 @@ UaiModel parse_model(Tokenizer& in) {
     scopes.push_back(std::move(scope));
   }
 
-  std::vector<double> values;
+  // All tables together against the budget, before any of them is allocated: a few bytes of
+  // scopes can declare gigabytes of tables.
+  const std::size_t max_entries = budget_bytes / sizeof(double);
+  std::vector<std::size_t> table_states(m);
+  std::size_t total = 0;
   for (std::size_t f = 0; f < m; ++f) {
     const auto& scope = scopes[f];
-    unsigned long long states = 1;
+    const auto over_budget = [&] {
+      throw MemoryBudgetError(in.file() + ":" + std::to_string(scope_lines[f]) + ": " +
+                              factor_name(f, m) + " over " + scope_text(scope) +
+                              " brings the model's tables beyond the budget of " +
+                              std::to_string(budget_bytes) + " bytes (" +
+                              std::to_string(max_entries) + " entries in all)");
+    };
+    std::size_t states = 1;
     for (const Var& v : scope) {
-      if (states > kMaxTableEntries / static_cast<unsigned long long>(v.card))
-        in.fail(scope_lines[f], factor_name(f, m) + " over " + scope_text(scope) +
-                                    " would have more than 2^50 table entries");
-      states *= static_cast<unsigned long long>(v.card);
+      if (states > (max_entries - total) / static_cast<std::size_t>(v.card)) over_budget();
+      states *= static_cast<std::size_t>(v.card);
     }
+    if (states > max_entries - total) over_budget();
+    table_states[f] = states;
+    total += states;
+  }
+
+  for (std::size_t f = 0; f < m; ++f) {
+    const auto& scope = scopes[f];
+    const std::size_t states = table_states[f];
     const Token count = in.next("the table size of " + factor_name(f, m));
     const auto N =
         io_detail::parse_int(count, in.file(), "the table size of " + factor_name(f, m), 0);
@@ -102,11 +117,26 @@ UaiModel parse_model(Tokenizer& in) {
       in.fail(count.line, factor_name(f, m) + " over " + scope_text(scope) + " needs " +
                               std::to_string(states) + " table entries, but its table says " +
                               std::to_string(N));
-    values.clear();
-    for (unsigned long long i = 0; i < states; ++i)
-      values.push_back(in.next_value_lazy(
+    // The file lists the last scope variable fastest; each value goes straight to its place in
+    // the engine's layout, walked by an odometer over the file's order.
+    const auto stride = io_detail::engine_strides(scope);
+    std::vector<double> log_values(states);
+    std::vector<int> digit(scope.size(), 0);
+    std::size_t own = 0;
+    for (std::size_t i = 0; i < states; ++i) {
+      log_values[own] = std::log(in.next_value_lazy(
           [&] { return "table entry " + std::to_string(i) + " of " + factor_name(f, m); }));
-    model.graph.add_factor(TableFactor::from_values(scope, values, TableOrder::LastFastest));
+      for (std::size_t k = scope.size(); k-- > 0;) {
+        if (++digit[k] < scope[k].card) {
+          own += stride[k];
+          break;
+        }
+        own -= stride[k] * static_cast<std::size_t>(scope[k].card - 1);
+        digit[k] = 0;
+      }
+    }
+    model.graph.add_factor(
+        TableFactor(VarSet(std::vector<Var>(scope.begin(), scope.end())), std::move(log_values)));
   }
   in.expect_end("after the last table (the header declares " + std::to_string(m) + " factors)");
   return model;
@@ -114,14 +144,15 @@ UaiModel parse_model(Tokenizer& in) {
 
 }  // namespace
 
-UaiModel read_uai_model(const std::filesystem::path& file) {
+UaiModel read_uai_model(const std::filesystem::path& file, std::size_t budget_bytes) {
   Tokenizer in(io_detail::read_text(file), file.string(), 'c');
-  return parse_model(in);
+  return parse_model(in, budget_bytes);
 }
 
-UaiModel read_uai_model_from(std::istream& stream, const std::string& name) {
+UaiModel read_uai_model_from(std::istream& stream, const std::string& name,
+                             std::size_t budget_bytes) {
   Tokenizer in(io_detail::read_text(stream, name), name, 'c');
-  return parse_model(in);
+  return parse_model(in, budget_bytes);
 }
 
 void write_uai_model(std::ostream& out, const FactorGraph& graph, std::string_view type) {

@@ -9,6 +9,7 @@
 // Tables list the FIRST variable fastest (the opposite of UAI) and only the non-zero entries
 // need to be listed. Variables are identified by labels, arbitrary non-negative integers.
 
+#include <cstddef>
 #include <filesystem>
 #include <istream>
 #include <ostream>
@@ -22,11 +23,14 @@ namespace pgm {
 // variable's name (FactorGraph::name) is its label in decimal. Factors stay in file order.
 // Throws ParseError (file and line) on a malformed file: a label given two domain sizes, a label
 // repeated in one factor, an entry index out of range or listed twice, a negative or non-finite
-// value, a truncated file or trailing text. A table beyond kDefaultTableBudgetBytes throws
-// MemoryBudgetError (its message names the file and line too).
-FactorGraph read_libdai_fg(const std::filesystem::path& file);
+// value, a truncated file or trailing text. Tables that together would take more than
+// `budget_bytes` throw MemoryBudgetError (naming the file and line) as soon as the domain sizes
+// say so, before anything is allocated for them; each table is held once while reading.
+FactorGraph read_libdai_fg(const std::filesystem::path& file,
+                           std::size_t budget_bytes = kDefaultModelBudgetBytes);
 // The same from a stream; `name` stands for the file in error messages.
-FactorGraph read_libdai_fg_from(std::istream& in, const std::string& name);
+FactorGraph read_libdai_fg_from(std::istream& in, const std::string& name,
+                                std::size_t budget_bytes = kDefaultModelBudgetBytes);
 
 // Writes `graph` as a .fg file, listing only the non-zero entries. The labels are the variable
 // names when every name is a distinct non-negative integer (as read_libdai_fg leaves them), else

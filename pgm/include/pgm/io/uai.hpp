@@ -6,6 +6,7 @@
 // offending token; they never return a half-read model. Variables and factors are numbered from
 // 0, as in the files.
 
+#include <cstddef>
 #include <filesystem>
 #include <istream>
 #include <optional>
@@ -31,10 +32,14 @@ struct UaiModel {
 // Reads a model. Tokens are separated by any whitespace (line breaks carry no meaning); lines
 // starting with 'c' are comments (UAI 2016). Tables list the LAST scope variable fastest; the
 // scope need not be sorted. A domain size of 1 and a scope of 0 variables (a constant) are
-// accepted.
-UaiModel read_uai_model(const std::filesystem::path& file);
+// accepted. When the tables together would take more than `budget_bytes` the reader throws
+// MemoryBudgetError (naming the file and line) before allocating any of them; each table is held
+// once while reading.
+UaiModel read_uai_model(const std::filesystem::path& file,
+                        std::size_t budget_bytes = kDefaultModelBudgetBytes);
 // The same from a stream; `name` stands for the file in error messages.
-UaiModel read_uai_model_from(std::istream& in, const std::string& name);
+UaiModel read_uai_model_from(std::istream& in, const std::string& name,
+                             std::size_t budget_bytes = kDefaultModelBudgetBytes);
 
 // Writes `graph` as a UAI model (each scope in ascending variable order). `type` is the header
 // word, "MARKOV" or "BAYES". The path version writes atomically.
