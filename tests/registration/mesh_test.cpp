@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -486,11 +487,14 @@ TEST(PlyReader, RefusesBadFilesNamingThem) {
   expect_parse_error(write_file(dir / "magic.ply", "plyx\n" + head), "not a PLY");
   expect_parse_error(write_file(dir / "noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"),
                      "end_header");
-  expect_parse_error(write_file(dir / "count.ply",
-                                "ply\nformat ascii 1.0\nelement vertex "
-                                "99999999999999\nproperty float x\nproperty "
-                                "float y\nproperty float z\nend_header\n0 0 0\n"),
-                     "too short");
+  const std::string xyz = "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  expect_parse_error(
+      write_file(dir / "count.ply",
+                 "ply\nformat ascii 1.0\nelement vertex 2000000000" + xyz + "0 0 0\n"),
+      "too short");
+  expect_parse_error(write_file(dir / "huge-count.ply",
+                                "ply\nformat ascii 1.0\nelement vertex 99999999999999" + xyz),
+                     ":3: element 'vertex' has 99999999999999 instances");
   expect_parse_error(write_file(dir / "type.ply",
                                 "ply\nformat ascii 1.0\nelement vertex 1\n"
                                 "property float128 x\nend_header\n"),
@@ -504,6 +508,35 @@ TEST(PlyReader, RefusesBadFilesNamingThem) {
   expect_parse_error(write_file(dir / "cut-binary.ply", binary.substr(0, binary.size() - 7)),
                      "byte offset");
   expect_parse_error(write_file(dir / "long-binary.ply", binary + "\x01\x02"), "after the last");
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 14, found by libFuzzer: in binary an element without properties takes no bytes, so the
+// size check let a count of 9e18 through and the reader looped that many times (a 77-byte file
+// hung it). Counts beyond what int indexes are refused at the header line; a property-less
+// element within that bound is skipped without a loop.
+TEST(PlyReader, EmptyElementsWithHugeCountsFailFastOrAreSkipped) {
+  const auto dir = test_support::temp_dir("mesh-ply-empty-element");
+  const auto start = std::chrono::steady_clock::now();
+  const std::string fuzzed =
+      "ply\nformat binary_little_endian 1.0\nelement e 9000000000000000000\nend_header\n";
+  ASSERT_EQ(fuzzed.size(), 77u);
+  expect_parse_error(write_file(dir / "fuzzed.ply", fuzzed), ":3: element 'e' has");
+  // The same element inside an otherwise valid binary mesh, before and after the vertices.
+  const std::string mesh = binary_ply(false);
+  const std::size_t vertex_at = mesh.find("element vertex");
+  const std::string before =
+      mesh.substr(0, vertex_at) + "element e 9000000000000000000\n" + mesh.substr(vertex_at);
+  expect_parse_error(write_file(dir / "before.ply", before), "more than the 2147483647");
+  const std::size_t end_at = mesh.find("end_header");
+  const std::string after =
+      mesh.substr(0, end_at) + "element e 9000000000000000000\n" + mesh.substr(end_at);
+  expect_parse_error(write_file(dir / "after.ply", after), "this reader supports");
+  // Within the bound the element holds nothing and the mesh reads as without it.
+  const std::string allowed =
+      mesh.substr(0, vertex_at) + "element e 2147483647\n" + mesh.substr(vertex_at);
+  EXPECT_EQ(read_in_metres(write_file(dir / "allowed.ply", allowed)).F, kPlyFaces);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
   std::filesystem::remove_all(dir);
 }
 

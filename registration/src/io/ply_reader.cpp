@@ -22,6 +22,9 @@
 namespace registration::detail {
 namespace {
 
+// The most instances one element may have (vertices are indexed by int).
+constexpr long long kMaxElementCount = std::numeric_limits<int>::max();
+
 enum class PlyType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
 
 std::optional<PlyType> ply_type_from_name(std::string_view name) {
@@ -130,6 +133,11 @@ PlyHeader parse_header(const std::string& bytes, const std::string& file) {
         if (std::from_chars(words[2].data(), last, count).ptr != last) count = -1;
       }
       if (count < 0) fail("expected 'element <name> <count>' with a count of 0 or more");
+      // A mesh cannot have more vertices or faces than int indexes; no element may claim more.
+      if (count > kMaxElementCount)
+        fail("element '" + std::string(words[1]) + "' has " + std::to_string(count) +
+             " instances, more than the " + std::to_string(kMaxElementCount) +
+             " this reader supports");
       header.elements.push_back({std::string(words[1]), count, {}});
     } else if (words[0] == "property") {
       if (header.elements.empty()) fail("property before any element");
@@ -348,8 +356,10 @@ struct PlyContent {
   std::vector<long long> polygon_vertices;
 };
 
-// Each instance takes at least one byte (binary) or one line (ASCII): a count the rest of the
-// file cannot hold is refused before anything is allocated for it.
+// An instance with properties takes at least one byte (binary) or one line (ASCII): a count the
+// rest of the file cannot hold is refused before anything is allocated for it. (A binary instance
+// without properties takes nothing; read_data skips such elements, whose counts the header
+// bounds by kMaxElementCount.)
 void check_count_fits(const PlyElement& element, std::size_t bytes_left, PlyFormat format,
                       const std::string& file) {
   std::size_t min_bytes = 0;
@@ -401,6 +411,9 @@ PlyContent read_data(Values& values, const PlyHeader& header, std::size_t bytes_
     if (is_vertex)
       content.xyz.reserve(3 * std::min(static_cast<std::size_t>(element.count), bytes_left / 3));
 
+    // A binary instance without properties takes no bytes and holds nothing: there is nothing
+    // to read, and looping over up to 2^31 of them would only spend time.
+    if (element.properties.empty() && header.format != PlyFormat::Ascii) continue;
     for (long long i = 0; i < element.count; ++i) {
       values.begin_instance(element);
       double xyz[3] = {0, 0, 0};
