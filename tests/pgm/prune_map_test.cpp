@@ -41,7 +41,7 @@ TEST(PruneForMap, RandomForestsKeepTheBruteForceMap) {
                                           trial % 3 == 0 ? 0.3 : 0.0);
     // Sharp unaries make pruning bite.
     for (int v = 0; v < n; ++v) {
-      std::vector<double> u(std::size_t(cards[std::size_t(v)]));
+      std::vector<double> u(static_cast<std::size_t>(cards[std::size_t(v)]));
       for (auto& x : u) x = -8.0 * double(rng() % 100) / 100.0;
       mrf.set_unary(v, u);
     }

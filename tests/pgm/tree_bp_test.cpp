@@ -31,7 +31,7 @@ Evidence random_evidence(const std::vector<int>& cards, std::mt19937& rng) {
     const unsigned r = rng() % 8;
     if (r == 0) ev.observe(v, int(rng() % unsigned(cards[std::size_t(v)])));
     if (r == 1) {
-      std::vector<double> lik(std::size_t(cards[std::size_t(v)]));
+      std::vector<double> lik(static_cast<std::size_t>(cards[std::size_t(v)]));
       for (auto& l : lik) l = 0.1 + double(rng() % 100) / 50.0;
       ev.set_likelihood(v, lik);
     }

@@ -717,7 +717,10 @@ TEST_F(Fuzz, PlyWrittenAndBinary) {
     ASSERT_TRUE(fuzzer.attempt(text, "undamaged")) << name;
     // A binary PLY cut anywhere lacks bytes its header promises.
     fuzzer.truncations(text, text.size(), 1, 0, seed++,
-                       [&](std::size_t n) { return binary ? n < text.size() : n < header; });
+                       // Copies: clang 14 cannot capture structured bindings.
+                       [binary = binary, size = text.size(), header](std::size_t n) {
+                         return binary ? n < size : n < header;
+                       });
     fuzzer.bit_flips(text, 500, seed++, binary ? header : text.size());
     fuzzer.shifts(text, 100, seed++, text.size());
     if (!binary) fuzzer.line_edits(text, 150, seed++);

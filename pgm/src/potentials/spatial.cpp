@@ -41,10 +41,6 @@ constexpr int kGroupsPerRun = 4;
 // lets a bound fall below a value it must cover.
 constexpr double kWiden = 1e-12;
 
-inline double max_of(double x, double y) {
-  return x > y ? x : y;
-}
-
 // The profile's maximum over distances in [rmin, rmax], widened: f peaks at r = a.
 // `neg_c` is a little above -1 / (2 delta^2), so the product is never below the profile's value.
 // Selects only (both sides computed), so that loops over it vectorise.
