@@ -6,6 +6,9 @@ option(PGMREG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PGMREG_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(PGMREG_BUILD_APPS "Build the command-line tools" ON)
 option(PGMREG_BUILD_REGISTRATION "Build the registration library" ON)
+# libFuzzer targets for every file reader (fuzz/), built only where the compiler has
+# -fsanitize=fuzzer (clang): see the `fuzz` preset.
+option(PGMREG_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -28,7 +31,10 @@ find_package(nlohmann_json 3.10 REQUIRED)
 add_library(pgmreg_warnings INTERFACE)
 target_compile_options(pgmreg_warnings INTERFACE -Wall -Wextra
   # GCC 12 reports false -Wrestrict warnings inside std::string concatenation (GCC bug 105329).
-  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
+  # Clang reports each `#pragma omp simd` loop it could not vectorise, which under the sanitizers'
+  # instrumentation (the fuzz preset) is all of them: a missed optimisation, not a defect.
+  $<$<CXX_COMPILER_ID:Clang>:-Wno-pass-failed>)
 
 add_subdirectory(pgm)
 if(PGMREG_BUILD_REGISTRATION)
@@ -43,6 +49,9 @@ if(PGMREG_BUILD_TESTS)
 endif()
 if(PGMREG_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(PGMREG_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # The installed CMake package: find_package(pgmreg) gives pgmreg::pgm (and pgmreg::registration).

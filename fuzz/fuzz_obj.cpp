@@ -1,0 +1,16 @@
+// libFuzzer target: Wavefront OBJ meshes through read_mesh (tinyobjloader behind the project's own
+// line checks). read_mesh dispatches on the extension and takes a path: the bytes go through a temp
+// file. Lengths are taken as metres, so no input is refused for its height alone.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz_support.hpp"
+#include "registration/mesh.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static fuzz_support::TempFile file("input.obj");
+  return fuzz_support::run_reader([&] {
+    (void)registration::read_mesh(file.write(data, size), {registration::LengthUnit::Metre});
+  });
+}

@@ -1,0 +1,13 @@
+// libFuzzer target: the demo's truth.json as mocapreg evaluate reads it (read_truth takes a
+// path: the bytes go through a temp file).
+
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz_support.hpp"
+#include "registration/result_io.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static fuzz_support::TempFile file("input.json");
+  return fuzz_support::run_reader([&] { (void)registration::read_truth(file.write(data, size)); });
+}
