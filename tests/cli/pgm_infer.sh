@@ -70,6 +70,13 @@ expect_error trws-mar "MAP only" "$model" --task MAR --algo trws
 expect_error gibbs-pr "does not estimate Z" "$model" --task PR --algo gibbs
 expect_error gibbs-map "MAR only" "$model" --task MAP --algo gibbs
 expect_error trws-higher-order "pairwise model" "$model" --task MAP --algo trws
+# A model whose tables together exceed --max-clique-mib is refused while it is read, before its
+# tables are allocated: this 30-byte .fg declares 1.9 GB (issue 14), over the default 1024 MiB.
+printf '\n1\n4 22\n1\n2\n0 2\n2\n777\n77748\n0\n' > "$work/huge.fg"
+expect_error model-budget "huge.fg:.*budget" "$work/huge.fg" --task PR
+printf 'MARKOV\n1\n200000\n1\n1 0\n' > "$work/big.uai"
+expect_error model-budget-option "big.uai:5:.*budget of 1048576 bytes" "$work/big.uai" --task PR \
+  --max-clique-mib 1
 # A failed run keeps the previous output intact.
 echo keep > "$work/keep.out"
 "$bin" "$work/short.uai" --task PR -o "$work/keep.out" 2>/dev/null
