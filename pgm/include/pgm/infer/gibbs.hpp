@@ -26,7 +26,8 @@ struct GibbsOptions {
 };
 
 // Sum only. InferenceResult: `beliefs` the marginal estimates, `log_z` NaN (Gibbs does not
-// estimate it), `iterations` the sweeps per chain, `r_hat` the largest R-hat and `ess` the
+// estimate it), `iterations` the sweeps per chain, `converged` whether R-hat is below 1.1
+// (false when it is not computed: over 65,536 states), `r_hat` the largest R-hat and `ess` the
 // smallest effective sample size over every variable's state probabilities (evidence variables
 // and states of no spread left out; R-hat is infinite when chains stay in different states).
 // A chain starts from a greedy draw in a random order; throws ModelError when 100 orders find
