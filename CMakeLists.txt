@@ -3,6 +3,8 @@ project(pgmreg VERSION 0.1.0 LANGUAGES CXX)
 
 # One repository, two libraries kept apart: pgm (the engine) and registration (the application).
 option(PGMREG_BUILD_TESTS "Build the GoogleTest suite" ON)
+# The full-size (24,000-state) tests: minutes under the sanitizers, so those builds leave them out.
+option(PGMREG_BUILD_LARGE_TESTS "Build the full-size tests (label large)" ON)
 option(PGMREG_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(PGMREG_BUILD_APPS "Build the command-line tools" ON)
 option(PGMREG_BUILD_REGISTRATION "Build the registration library" ON)

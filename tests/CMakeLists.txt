@@ -10,7 +10,7 @@ file(GLOB PGM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pgm/*.c
 # sanitizers they take many minutes.
 file(GLOB PGM_LARGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pgm/large_*.cpp)
 list(REMOVE_ITEM PGM_TEST_SOURCES ${PGM_LARGE_TEST_SOURCES})
-if(PGM_LARGE_TEST_SOURCES)
+if(PGM_LARGE_TEST_SOURCES AND PGMREG_BUILD_LARGE_TESTS)
   add_executable(pgm_large_tests ${PGM_LARGE_TEST_SOURCES})
   target_include_directories(pgm_large_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/pgm/src)
   target_compile_definitions(pgm_large_tests PRIVATE ${PGMREG_TEST_DEFS})
