@@ -109,6 +109,9 @@ TEST(Trws, RejectsFactorsOverThreeVariables) {
   FactorGraph g({2, 2, 2});
   g.add_factor(TableFactor(VarSet{{Var{0, 2}, Var{1, 2}, Var{2, 2}}}, std::vector<double>(8, 0.0)));
   EXPECT_THROW(trws(g, {}), ModelError);
+  TrwsOptions none;
+  none.max_iterations = 0;
+  EXPECT_THROW(trws(PairwiseMRF(std::vector<int>{2}), {}, none), Error);
 }
 
 TEST(Trws, AtLeastAsGoodAsLoopyMaxProductOnATruncatedGrid) {

@@ -34,6 +34,7 @@ class Trws {
   Trws(const BPGraph& g, const Evidence& evidence, const TrwsOptions& o)
       : g_(g), evidence_(evidence), o_(o), f2v_(g.num_edges()), in_(g.num_edges()) {
     if (!(o.tolerance >= 0.0)) throw Error("TRW-S tolerance must be non-negative");
+    if (o.max_iterations == 0) throw Error("TRW-S needs at least one iteration");
     for (std::size_t f = 0; f < g.factors.size(); ++f)
       if (g.factors[f].vars.size() != 2)
         throw ModelError("TRW-S needs a pairwise model: factor " + std::to_string(f) + " is over " +
@@ -78,11 +79,9 @@ class Trws {
         break;
       }
     }
-    if (best.empty()) best = x_;  // max_iterations == 0
-    if (best_score == kNegInf) {
-      best_score = score(best);
-      if (best_score == kNegInf) detail::throw_zero_probability(evidence_);
-    }
+    if (best_score == kNegInf)  // every decoded assignment hit a zero of the model
+      throw ModelError("TRW-S found no assignment of positive probability in " +
+                       std::to_string(r.iterations) + " iterations");
     r.map = best;
     r.log_z = best_score;
     r.bound = bound;
