@@ -34,6 +34,7 @@
 #include "registration/file_info.hpp"
 #include "registration/markers.hpp"
 #include "registration/mesh.hpp"
+#include "registration/result_io.hpp"
 #include "registration/skeleton.hpp"
 #include "registration/synth.hpp"
 #include "test_support.hpp"
@@ -726,4 +727,19 @@ TEST_F(Fuzz, PlyWrittenAndBinary) {
     if (!binary) fuzzer.line_edits(text, 150, seed++);
     expect_both_outcomes(fuzzer, name);
   }
+}
+
+// Found by fuzz_truth_json: a float far outside int where an integer belongs made nlohmann's
+// conversion undefined behaviour (UBSan); it must be a ParseError naming the file.
+TEST(TruthFile, NonIntegerPartIndicesAreParseErrors) {
+  const auto dir = test_support::temp_dir("truth-file");
+  for (const std::string part : {"5.55556e+122", "1.5", "-1", "1", "\"a\""}) {
+    const auto path = dir / "truth.json";
+    std::ofstream(path) << R"({"markers": {"CLAV": 0}, "parts": ["trunk"], "vertex_part": [0, )"
+                        << part << "]}";
+    EXPECT_THROW(registration::read_truth(path), pgm::ParseError) << part;
+  }
+  std::ofstream(dir / "good.json")
+      << R"({"markers": {"CLAV": 0}, "parts": ["trunk"], "vertex_part": [0, 0]})";
+  EXPECT_EQ(registration::read_truth(dir / "good.json").vertex_part.size(), 2u);
 }

@@ -140,13 +140,22 @@ TruthFile read_truth(const std::filesystem::path& path) {
   if (j.contains("height_m") && j["height_m"].is_number()) t.height_m = j["height_m"].get<double>();
   try {
     if (j.contains("parts")) t.parts = j["parts"].get<std::vector<std::string>>();
-    if (j.contains("vertex_part")) t.vertex_part = j["vertex_part"].get<std::vector<int>>();
   } catch (const json::exception&) {
-    throw pgm::ParseError(path.string(), 0, "\"parts\" must be strings, \"vertex_part\" integers");
+    throw pgm::ParseError(path.string(), 0, "\"parts\" must be strings");
   }
-  for (int p : t.vertex_part)
-    if (p < 0 || std::size_t(p) >= t.parts.size())
-      throw pgm::ParseError(path.string(), 0, "\"vertex_part\" names a part that is not listed");
+  if (j.contains("vertex_part")) {
+    // Each checked as an integer first: converting a float such as 1e300 to int is undefined.
+    if (!j["vertex_part"].is_array())
+      throw pgm::ParseError(path.string(), 0, "\"vertex_part\" must be an array of integers");
+    for (const json& v : j["vertex_part"]) {
+      if (!v.is_number_integer() || v.get<long long>() < 0 ||
+          v.get<long long>() >= (long long)t.parts.size())
+        throw pgm::ParseError(
+            path.string(), 0,
+            "\"vertex_part\" holds a value that is not the index of a listed part");
+      t.vertex_part.push_back(int(v.get<long long>()));
+    }
+  }
   return t;
 }
 
