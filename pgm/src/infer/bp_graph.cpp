@@ -121,6 +121,18 @@ std::map<std::string, std::size_t> KernelCounts::named() const {
   return out;
 }
 
+double factor_log_value(const BPFactor& f, std::span<const int> x) {
+  if (f.pair) return f.pair->log_psi(x[std::size_t(f.vars[0])], x[std::size_t(f.vars[1])]);
+  return f.table->log_value_at(x);
+}
+
+double log_score(const BPGraph& g, std::span<const int> x) {
+  double s = g.log_constant;
+  for (std::size_t v = 0; v < x.size(); ++v) s += g.unary[v][std::size_t(x[v])];
+  for (const BPFactor& f : g.factors) s += factor_log_value(f, x);
+  return s;
+}
+
 bool is_forest(const BPGraph& g) {
   // Union-find over variables and factors: an edge joining two nodes already connected is a cycle.
   const std::size_t nv = g.cards.size();

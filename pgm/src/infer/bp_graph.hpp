@@ -45,6 +45,11 @@ struct BPGraph {
 BPGraph make_bp_graph(const FactorGraph& graph, const Evidence& evidence);
 BPGraph make_bp_graph(const PairwiseMRF& mrf, const Evidence& evidence);
 
+// A factor's log value at a full assignment x (indexed by variable).
+double factor_log_value(const BPFactor& f, std::span<const int> x);
+// The log score of a full assignment: the constant, the (evidence-applied) unaries, every factor.
+double log_score(const BPGraph& g, std::span<const int> x);
+
 // True when the bipartite graph has no cycle.
 bool is_forest(const BPGraph& g);
 

@@ -30,8 +30,8 @@ constexpr int kStartAttempts = 100;   // random greedy orders tried for a chain'
 // statistics of probabilities near 0 or 1 are rounding.
 constexpr double kMinVariance = 1e-14;
 
-// Per chain and tracked state: the running sums of its conditional probability and of its
-// square, and the sum in each batch.
+// Per chain and state: the sum of its conditional probability over kept sweeps (the marginal,
+// unnormalised); for tracked states also the sum of its square and the sum in each batch.
 struct ChainStats {
   std::vector<double> sum, sum_sq, batch;  // batch: state-major, kBatches per state
 };
@@ -49,16 +49,15 @@ class Sampler {
   std::size_t num_states() const { return offset_.back(); }
   bool tracked() const { return track_; }
 
-  // One chain: marginal sums into `marginal` (indexed by state offset) and its statistics.
-  void run_chain(std::size_t chain, std::vector<double>& marginal, ChainStats& stats) const {
+  // One chain's sums (indexed by state offset).
+  void run_chain(std::size_t chain, ChainStats& stats) const {
     std::mt19937_64 rng(o_.seed + chain);
     std::vector<int> x(g_.cards.size(), 0);
     std::vector<double> cond;
     start(x, rng, cond);
     const std::size_t n = num_states();
-    marginal.assign(n, 0.0);
+    stats.sum.assign(n, 0.0);
     if (track_) {
-      stats.sum.assign(n, 0.0);
       stats.sum_sq.assign(n, 0.0);
       stats.batch.assign(n * kBatches, 0.0);
     }
@@ -77,9 +76,8 @@ class Sampler {
         const std::size_t batch = std::min(kept / per_batch, kBatches - 1);
         for (std::size_t k = 0; k < cond.size(); ++k) {
           const std::size_t i = offset_[v] + k;
-          marginal[i] += cond[k];
-          if (!track_) continue;
           stats.sum[i] += cond[k];
+          if (!track_) continue;
           stats.sum_sq[i] += cond[k] * cond[k];
           stats.batch[i * kBatches + batch] += cond[k];
         }
@@ -89,11 +87,6 @@ class Sampler {
   }
 
  private:
-  double factor_log(const BPFactor& f, const std::vector<int>& x) const {
-    if (f.pair) return f.pair->log_psi(x[std::size_t(f.vars[0])], x[std::size_t(f.vars[1])]);
-    return f.table->log_value_at(x);
-  }
-
   // log p(x_v = k | the others) up to a constant. With `assigned` given, only the factors whose
   // other variables are all assigned count (the start).
   void conditional(int v, std::vector<int>& x, std::vector<double>& out, bool partial,
@@ -108,7 +101,7 @@ class Sampler {
       for (std::size_t k = 0; k < out.size(); ++k) {
         if (out[k] == kNegInf) continue;
         x[std::size_t(v)] = int(k);
-        out[k] += factor_log(f, x);
+        out[k] += detail::factor_log_value(f, x);
       }
     }
     x[std::size_t(v)] = keep;
@@ -205,13 +198,12 @@ void diagnose(const std::vector<ChainStats>& stats, const GibbsOptions& o, Infer
 InferenceResult run(const BPGraph& g, const GibbsOptions& o) {
   if (o.chains == 0 || o.samples == 0) throw Error("Gibbs needs at least one chain and sample");
   const Sampler sampler(g, o);
-  std::vector<std::vector<double>> marginal(o.chains);
   std::vector<ChainStats> stats(o.chains);
   std::vector<std::string> errors(o.chains);
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::size_t c = 0; c < o.chains; ++c) {
     try {
-      sampler.run_chain(c, marginal[c], stats[c]);
+      sampler.run_chain(c, stats[c]);
     } catch (const Error& e) {
       errors[c] = e.what();
     }
@@ -229,8 +221,8 @@ InferenceResult run(const BPGraph& g, const GibbsOptions& o) {
   for (std::size_t v = 0; v < g.cards.size(); ++v) {
     auto& b = r.beliefs[v];
     b.assign(std::size_t(g.cards[v]), 0.0);
-    for (const auto& chain : marginal)  // chains in order: the same sum on any thread count
-      for (std::size_t k = 0; k < b.size(); ++k) b[k] += chain[offset + k];
+    for (const ChainStats& chain : stats)  // chains in order: the same sum on any thread count
+      for (std::size_t k = 0; k < b.size(); ++k) b[k] += chain.sum[offset + k];
     double total = 0.0;
     for (double p : b) total += p;
     for (double& p : b) p /= total;

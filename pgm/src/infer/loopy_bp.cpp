@@ -202,24 +202,11 @@ class LoopyBP {
       r.map.resize(nv);
       for (std::size_t v = 0; v < nv; ++v)
         r.map[v] = int(std::max_element(log_b[v].begin(), log_b[v].end()) - log_b[v].begin());
-      r.log_z = score(r.map);
+      r.log_z = detail::log_score(g_, r.map);
     } else {
       r.log_z = bethe_log_z(log_b);
     }
     return r;
-  }
-
-  // Log score of an assignment under the factors and the (evidence-applied) unaries.
-  double score(const std::vector<int>& x) const {
-    double s = g_.log_constant;
-    for (std::size_t v = 0; v < x.size(); ++v) s += g_.unary[v][std::size_t(x[v])];
-    for (const auto& f : g_.factors) {
-      if (f.pair)
-        s += f.pair->log_psi(x[std::size_t(f.vars[0])], x[std::size_t(f.vars[1])]);
-      else
-        s += f.table->log_value_at(x);
-    }
-    return s;
   }
 
   // The Bethe approximation of log Z at the current messages:

@@ -65,7 +65,7 @@ class Trws {
       pass(true);
       pass(false);
       ++r.iterations;
-      if (const double s = score(x_); s > best_score) best_score = s, best = x_;
+      if (const double s = detail::log_score(g_, x_); s > best_score) best_score = s, best = x_;
       const double b = current_bound(), before = bound;
       bound = std::min(bound, b);
       const double scale = std::max(1.0, std::abs(bound));
@@ -109,19 +109,6 @@ class Trws {
       for (std::size_t k = 0; k < theta.size(); ++k) theta[k] += f2v_[std::size_t(e)][k];
   }
 
-  // A factor's log value at the assignment x.
-  double factor_log(const BPFactor& f, const std::vector<int>& x) const {
-    if (f.pair) return f.pair->log_psi(x[std::size_t(f.vars[0])], x[std::size_t(f.vars[1])]);
-    return f.table->log_value_at(x);
-  }
-
-  double score(const std::vector<int>& x) const {
-    double s = g_.log_constant;
-    for (std::size_t v = 0; v < x.size(); ++v) s += g_.unary[v][std::size_t(x[v])];
-    for (const BPFactor& f : g_.factors) s += factor_log(f, x);
-    return s;
-  }
-
   void pass(bool forward) {
     const int n = int(g_.cards.size());
     std::vector<double> theta, pick;
@@ -158,7 +145,7 @@ class Trws {
       for (std::size_t k = 0; k < pick.size(); ++k) {
         if (pick[k] == kNegInf) continue;
         x_[std::size_t(s)] = int(k);
-        pick[k] += factor_log(f, x_);
+        pick[k] += detail::factor_log_value(f, x_);
       }
     }
     x_[std::size_t(s)] = int(std::max_element(pick.begin(), pick.end()) - pick.begin());
