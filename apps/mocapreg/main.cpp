@@ -130,6 +130,9 @@ CLI::App* add_suite_command(CLI::App& app, mocapreg::SuiteArgs& suite) {
   s->add_flag("--real,!--no-real", suite.real, "also the real CMU trials");
   s->add_flag("--compare,!--no-compare", suite.compare, "also the paper's method");
   s->add_flag("--per-case", suite.per_case, "a row and the marker errors per case");
+  s->add_flag("--truth-priors", suite.truth_priors,
+              "every marker's landmark vertex as its prior: the method's own bias, apart from its "
+              "search (a ceiling, not a result)");
   add_method_options(s, suite.request);
   s->add_flag("-q,--quiet", suite.quiet, "no progress on standard error");
   return s;

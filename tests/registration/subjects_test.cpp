@@ -125,6 +125,14 @@ TEST(Subjects, RoughPriorsAreTenToThirtyMillimetresOff) {
   }
 }
 
+TEST(Subjects, TruthPriorsAreEveryLandmark) {
+  SKIP_WITHOUT_DATA(kRig);
+  const auto truth = suite_priors(base(), true, 7);
+  EXPECT_EQ(truth, base().landmark_vertices());
+  EXPECT_EQ(truth.size(), 41u);
+  EXPECT_EQ(suite_priors(base(), false, 7), rough_priors(base(), suite_prior_markers(), 7));
+}
+
 // The figures the README reports come from `mocapreg suite`; these bounds hold them with a
 // margin (the suite is deterministic; the margins allow for floating-point differences between
 // compilers).

@@ -191,6 +191,10 @@ const std::vector<std::string>& suite_prior_markers() {
   return names;
 }
 
+std::map<std::string, int> suite_priors(const BaseBody& base, bool truth, unsigned seed) {
+  return truth ? base.landmark_vertices() : rough_priors(base, suite_prior_markers(), seed);
+}
+
 std::map<std::string, int> rough_priors(const BaseBody& base, const std::vector<std::string>& names,
                                         unsigned seed) {
   const auto landmarks = base.landmark_vertices();
