@@ -8,6 +8,8 @@ option(PGMREG_BUILD_LARGE_TESTS "Build the full-size tests (label large)" ON)
 option(PGMREG_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(PGMREG_BUILD_APPS "Build the command-line tools" ON)
 option(PGMREG_BUILD_REGISTRATION "Build the registration library" ON)
+# The Python package (python/), where pybind11 and the Python headers are found.
+option(PGMREG_BUILD_PYTHON "Build the Python bindings (needs the registration library)" ON)
 # libFuzzer targets for every file reader (fuzz/), built only where the compiler has
 # -fsanitize=fuzzer (clang): see the `fuzz` preset.
 option(PGMREG_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
@@ -48,6 +50,9 @@ endif()
 if(PGMREG_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(PGMREG_BUILD_PYTHON AND PGMREG_BUILD_REGISTRATION)
+  add_subdirectory(python)
 endif()
 if(PGMREG_BUILD_BENCH)
   add_subdirectory(bench)
