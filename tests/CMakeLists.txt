@@ -30,7 +30,8 @@ if(PGMREG_BUILD_REGISTRATION)
     target_include_directories(registration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                                                           ${PROJECT_SOURCE_DIR}/registration/src)
     target_compile_definitions(registration_tests PRIVATE ${PGMREG_TEST_DEFS})
-    target_link_libraries(registration_tests PRIVATE registration GTest::gtest_main pgmreg_warnings)
+    target_link_libraries(registration_tests PRIVATE registration GTest::gtest_main nlohmann_json::nlohmann_json
+                                                     pgmreg_warnings)
     gtest_discover_tests(registration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;registration")
   endif()
 endif()
@@ -49,7 +50,7 @@ if(PGMREG_BUILD_APPS)
       set(cli_dir $<TARGET_FILE_DIR:pgm-infer>)
     endif()
     add_test(NAME cli.${name} COMMAND bash ${script} ${cli_dir} ${PROJECT_SOURCE_DIR})
-    set_tests_properties(cli.${name} PROPERTIES LABELS "cli")
+    set_tests_properties(cli.${name} PROPERTIES LABELS "cli" SKIP_RETURN_CODE 77)
   endforeach()
 endif()
 

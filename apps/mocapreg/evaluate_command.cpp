@@ -5,6 +5,7 @@
 
 #include "pgm/error.hpp"
 #include "registration/mesh.hpp"
+#include "registration/report.hpp"
 #include "registration/result_io.hpp"
 #include "report.hpp"
 
@@ -27,6 +28,9 @@ int run_evaluate(const EvaluateArgs& a) {
   } catch (const pgm::Error& e) {
     throw pgm::Error(a.result + ": " + e.what());
   }
+  if (!a.report.empty())
+    write_report(a.report, mesh,
+                 make_report(result, a.result + " against " + a.truth, &truth.markers));
   const auto parts = true_parts(errors, truth);
   print_marker_errors(std::cout, errors, parts);
   std::cout << "\n";

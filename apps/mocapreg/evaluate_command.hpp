@@ -9,6 +9,7 @@ namespace mocapreg {
 
 struct EvaluateArgs {
   std::string result, truth, mesh;
+  std::string report;  // an HTML page of the result with each marker's error, when set
   registration::MeshReadOptions mesh_options;
 };
 

@@ -12,6 +12,7 @@
 #include "pgm/error.hpp"
 #include "register_command.hpp"
 #include "registration/file_info.hpp"
+#include "report_command.hpp"
 #include "suite_command.hpp"
 
 namespace {
@@ -95,6 +96,9 @@ CLI::App* add_register_command(CLI::App& app, mocapreg::RegisterArgs& reg) {
   r->add_option("--export-glb", reg.export_glb,
                 "glTF binary of the mesh with the found vertices as spheres (green trusted, red "
                 "flagged, orange no confidence) and the priors (blue)");
+  r->add_option("--report", reg.report,
+                "an HTML page of the result to open in a browser (offline): the mesh, the found "
+                "vertices by confidence, the priors and the fitted markers, a table");
   add_method_options(r, req);
   r->add_flag("-q,--quiet", reg.quiet, "no progress on standard error");
   return r;
@@ -145,7 +149,19 @@ CLI::App* add_evaluate_command(CLI::App& app, mocapreg::EvaluateArgs& eval) {
       ->required();
   e->add_option("--mesh", eval.mesh, "the mesh the result refers to")->required();
   add_mesh_units_option(e, eval.mesh_options.units);
+  e->add_option("--report", eval.report, "an HTML page of the result with each marker's error");
   return e;
+}
+
+CLI::App* add_report_command(CLI::App& app, mocapreg::ReportArgs& rep) {
+  CLI::App* c = app.add_subcommand(
+      "report", "an HTML page of a RESULT.json on its mesh, to open in a browser (offline)");
+  c->add_option("result", rep.result, "RESULT.json")->required();
+  c->add_option("--mesh", rep.mesh, "the mesh the result refers to")->required();
+  add_mesh_units_option(c, rep.mesh_options.units);
+  c->add_option("--truth", rep.truth, "truth JSON: each marker's error and true vertex too");
+  c->add_option("-o,--output", rep.output, "RESULT.html to write")->required();
+  return c;
 }
 
 // Runs `command`, turning what it throws into a message and an exit code.
@@ -179,6 +195,8 @@ int main(int argc, char** argv) {
   const CLI::App* d = add_demo_command(app, demo);
   mocapreg::EvaluateArgs eval;
   const CLI::App* e = add_evaluate_command(app, eval);
+  mocapreg::ReportArgs rep;
+  const CLI::App* h = add_report_command(app, rep);
   mocapreg::SuiteArgs suite;
   const CLI::App* s = add_suite_command(app, suite);
   std::string info_file, info_asf;
@@ -197,6 +215,7 @@ int main(int argc, char** argv) {
     if (*r) return mocapreg::run_register(reg);
     if (*d) return mocapreg::run_demo(demo);
     if (*e) return mocapreg::run_evaluate(eval);
+    if (*h) return mocapreg::run_report(rep);
     if (*s) return mocapreg::run_suite(suite);
     if (*i) {
       std::cout << registration::describe_file(info_file, info_asf);

@@ -2,6 +2,8 @@
 
 #include <iostream>
 
+#include "registration/report.hpp"
+
 namespace mocapreg {
 
 using namespace registration;
@@ -31,6 +33,8 @@ std::vector<LabelledPoint> scene_points(const TrialRegistration& out) {
 }  // namespace
 
 int run_register(const RegisterArgs& a) {
+  if (!a.report.empty() && !report_available())
+    write_report(a.report, {}, {});  // says why, before the registration runs
   RegistrationRequest request = a.request;
   if (!a.quiet)
     request.options.progress = [](const std::string& line) {
@@ -48,6 +52,14 @@ int run_register(const RegisterArgs& a) {
   if (!a.export_glb.empty())
     write_glb(a.export_glb, out.mesh, scene_points(out), 0.008 * mesh_height(out.mesh));
   write_result(a.output, out.result, out.info);
+  if (!a.report.empty()) {
+    const std::string frames = out.info.frames.size() > 1
+                                   ? std::to_string(out.info.frames.size()) + " frames fused"
+                                   : "frame " + std::to_string(out.info.frame);
+    write_report(
+        a.report, out.mesh,
+        make_report(out.result, a.request.markers + " on " + a.request.mesh + ", " + frames));
+  }
   if (!a.quiet) {
     std::cerr << "mocapreg: placed " << out.result.markers.size() << " markers from "
               << (out.info.frames.size() > 1 ? std::to_string(out.info.frames.size()) + " frames"

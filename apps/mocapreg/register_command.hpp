@@ -12,6 +12,7 @@ struct RegisterArgs {
   std::string output;      // RESULT.json
   std::string export_ply;  // a PLY of the mesh with the found and prior points, when set
   std::string export_glb;  // the same as a glTF binary scene, spheres coloured by confidence
+  std::string report;      // an HTML page of the result (registration/report.hpp), when set
   bool quiet = false;
 };
 

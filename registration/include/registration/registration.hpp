@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -36,6 +37,8 @@ struct PlacedMarker {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // the vertex, metres
   double confidence = -1.0;    // 0-1 (articulated method), -1 when not computed
   double fit_residual = -1.0;  // articulated: |V[vertex] - y_k| in metres, -1 when not computed
+  // Body fit and articulated: the marker after the fit, y_k on the mesh (metres); NaN otherwise.
+  Eigen::Vector3d fitted = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   double spread = -1.0;        // fused frames: median distance of the frames' vertices (metres)
   int frames = 1;              // frames that placed the marker
 };

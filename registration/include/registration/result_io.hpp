@@ -38,9 +38,12 @@ void write_result(const std::filesystem::path& path, const Registration& result,
                   const RunInfo& info);
 
 struct ResultFile {
-  std::map<std::string, int> vertex;         // marker -> vertex
-  std::map<std::string, double> confidence;  // marker -> confidence, where the file gives one
+  std::map<std::string, int> vertex;              // marker -> vertex
+  std::map<std::string, double> confidence;       // marker -> confidence, where the file gives one
+  std::map<std::string, int> step, prior_vertex;  // where the file gives them
+  std::map<std::string, Eigen::Vector3d> fitted;  // "fitted_position", metres
   std::vector<std::string> missing;
+  std::string method;  // "parameters"."method", or empty
 };
 ResultFile read_result(const std::filesystem::path& path);
 

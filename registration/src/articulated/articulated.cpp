@@ -304,6 +304,7 @@ Registration register_articulated(const CandidateSurface& surface, const MarkerS
     m.vertex = surface.vertex_of(af.placed.cand[k]);
     m.position = surface.position(m.vertex);
     m.fit_residual = (Eigen::Vector3d(af.offset.points.row(af.placed.cand[k])) - last.y[k]).norm();
+    m.fitted = last.y[k];
     m.confidence = confidence(last, af.trunk_held[k], k, m.fit_residual, height);
   }
   result.scale = scale;

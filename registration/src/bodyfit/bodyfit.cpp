@@ -187,6 +187,7 @@ Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& 
     m.vertex = surface.vertex_of(map.candidate[k]);
     m.position = surface.position(m.vertex).transpose();
     m.fit_residual = (Q.row(map.candidate[k]).transpose() - centre[k]).norm();
+    m.fitted = centre[k];
     const double instability =
         std::max((loose.y[k] - fit.y[k]).norm(), (stiff.y[k] - fit.y[k]).norm());
     const double doubt[] = {

@@ -6,6 +6,7 @@
 
 #include "pgm/error.hpp"
 #include "pgm/io/atomic_file.hpp"
+#include "registration/mesh.hpp"
 
 namespace registration {
 
@@ -65,6 +66,8 @@ void write_result(const std::filesystem::path& path, const Registration& r, cons
       jm["confidence"] = m.confidence;
       jm["trusted"] = m.confidence >= kTrustedConfidence;
     }
+    if (m.fitted.allFinite())
+      jm["fitted_position"] = {m.fitted.x() * k, m.fitted.y() * k, m.fitted.z() * k};
     if (m.spread >= 0.0) {
       jm["spread_mm"] = m.spread * 1000.0;
       jm["frames"] = m.frames;
@@ -116,14 +119,38 @@ ResultFile read_result(const std::filesystem::path& path) {
   if (!j.is_object() || !j.contains("markers") || !j["markers"].is_array())
     throw pgm::ParseError(path.string(), 0, "a result file needs a \"markers\" array");
   ResultFile out;
+  // Positions are in the mesh file's units, which "parameters" names (metres when it does not).
+  double metres_per_unit = 1.0;
+  if (const auto p = j.find("parameters"); p != j.end() && p->is_object()) {
+    if (const auto u = p->find("units"); u != p->end() && u->is_string()) try {
+        metres_per_unit = registration::metres_per_unit(length_unit_from_string(*u));
+      } catch (const pgm::Error& e) {
+        throw pgm::ParseError(path.string(), 0, std::string("parameters.units: ") + e.what());
+      }
+    if (const auto m = p->find("method"); m != p->end() && m->is_string()) out.method = *m;
+  }
   for (const json& m : j["markers"]) {
     if (!m.is_object() || !m.contains("name") || !m["name"].is_string() || !m.contains("vertex") ||
         !m["vertex"].is_number_integer() || m["vertex"].get<long long>() < 0)
       throw pgm::ParseError(path.string(), 0,
                             "every marker needs a \"name\" and a non-negative \"vertex\"");
-    out.vertex[m["name"].get<std::string>()] = int(m["vertex"].get<long long>());
+    const std::string name = m["name"].get<std::string>();
+    out.vertex[name] = int(m["vertex"].get<long long>());
     if (m.contains("confidence") && m["confidence"].is_number())
-      out.confidence[m["name"].get<std::string>()] = m["confidence"].get<double>();
+      out.confidence[name] = m["confidence"].get<double>();
+    if (m.contains("step") && m["step"].is_number_integer())
+      out.step[name] = int(m["step"].get<long long>());
+    if (m.contains("prior_vertex") && m["prior_vertex"].is_number_integer())
+      out.prior_vertex[name] = int(m["prior_vertex"].get<long long>());
+    if (const auto f = m.find("fitted_position"); f != m.end()) {
+      if (!f->is_array() || f->size() != 3 || !(*f)[0].is_number() || !(*f)[1].is_number() ||
+          !(*f)[2].is_number())
+        throw pgm::ParseError(path.string(), 0, name + ": \"fitted_position\" must be [x, y, z]");
+      const Eigen::Vector3d p((*f)[0].get<double>(), (*f)[1].get<double>(), (*f)[2].get<double>());
+      if (!p.allFinite())
+        throw pgm::ParseError(path.string(), 0, name + ": \"fitted_position\" is not finite");
+      out.fitted[name] = p * metres_per_unit;
+    }
   }
   if (j.contains("missing") && j["missing"].is_array())
     for (const json& m : j["missing"])

@@ -39,6 +39,7 @@ Registration fuse_registrations(const std::vector<Registration>& frames, const E
     PlacedMarker fused = *list.front();
     fused.vertex = list[best]->vertex;
     fused.position = V.row(fused.vertex);
+    fused.fitted = list[best]->fitted;
     std::vector<double> d;
     double conf = 0.0;
     std::size_t with_conf = 0, close = 0;
