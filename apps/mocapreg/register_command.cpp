@@ -56,9 +56,10 @@ int run_register(const RegisterArgs& a) {
     const std::string frames = out.info.frames.size() > 1
                                    ? std::to_string(out.info.frames.size()) + " frames fused"
                                    : "frame " + std::to_string(out.info.frame);
-    write_report(
-        a.report, out.mesh,
-        make_report(out.result, a.request.markers + " on " + a.request.mesh + ", " + frames));
+    Report report =
+        make_report(out.result, a.request.markers + " on " + a.request.mesh + ", " + frames);
+    report.mesh_groups = a.request.mesh_groups;
+    write_report(a.report, out.mesh, report);
   }
   if (!a.quiet) {
     std::cerr << "mocapreg: placed " << out.result.markers.size() << " markers from "

@@ -123,6 +123,22 @@ TEST(Report, CarriesTheMarkersTheirTruthAndTheMeshIntoThePage) {
   fs::remove(path);
 }
 
+TEST(Report, DrawsOnlyTheCandidateGroupsFaces) {
+  if (!report_available()) GTEST_SKIP() << "this build has no report page (needs web/node_modules)";
+  TriMesh mesh = tetrahedron();
+  mesh.group_names = {"body", "clothes"};
+  mesh.group_of_face = {0, 1, 1, 0};
+  Report report = make_report(two_markers(mesh), "groups");
+  report.mesh_groups = {"body"};
+  const fs::path path = temp("groups.html");
+  write_report(path, mesh, report);
+  const std::string page = slurp(path);
+  const std::string faces = "\"faces\":[";
+  const std::size_t from = page.find(faces) + faces.size();
+  EXPECT_EQ(page.substr(from, page.find(']', from) - from), "0,2,1,1,2,3");  // faces 0 and 3
+  fs::remove(path);
+}
+
 TEST(Report, AVertexTheMeshLacksIsAnErrorAndNoPage) {
   const TriMesh mesh = tetrahedron();
   ResultFile result;

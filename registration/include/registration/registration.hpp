@@ -39,8 +39,8 @@ struct PlacedMarker {
   double fit_residual = -1.0;  // articulated: |V[vertex] - y_k| in metres, -1 when not computed
   // Body fit and articulated: the marker after the fit, y_k on the mesh (metres); NaN otherwise.
   Eigen::Vector3d fitted = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  double spread = -1.0;        // fused frames: median distance of the frames' vertices (metres)
-  int frames = 1;              // frames that placed the marker
+  double spread = -1.0;  // fused frames: median distance of the frames' vertices (metres)
+  int frames = 1;        // frames that placed the marker
 };
 
 struct StepReport {

@@ -32,6 +32,7 @@ struct Report {
   std::string method;
   std::vector<ReportMarker> markers;
   std::vector<std::string> missing;
+  std::vector<std::string> mesh_groups;  // the face groups drawn (the candidates'); empty: all
 };
 
 // From a registration or a RESULT.json, with the true vertices (marker -> vertex) when known.

@@ -43,7 +43,8 @@ struct ResultFile {
   std::map<std::string, int> step, prior_vertex;  // where the file gives them
   std::map<std::string, Eigen::Vector3d> fitted;  // "fitted_position", metres
   std::vector<std::string> missing;
-  std::string method;  // "parameters"."method", or empty
+  std::string method;                    // "parameters"."method", or empty
+  std::vector<std::string> mesh_groups;  // "inputs"."mesh_groups"
 };
 ResultFile read_result(const std::filesystem::path& path);
 

@@ -152,6 +152,10 @@ ResultFile read_result(const std::filesystem::path& path) {
       out.fitted[name] = p * metres_per_unit;
     }
   }
+  if (const auto in = j.find("inputs"); in != j.end() && in->is_object())
+    if (const auto g = in->find("mesh_groups"); g != in->end() && g->is_array())
+      for (const json& name : *g)
+        if (name.is_string()) out.mesh_groups.push_back(name.get<std::string>());
   if (j.contains("missing") && j["missing"].is_array())
     for (const json& m : j["missing"])
       if (m.is_string()) out.missing.push_back(m.get<std::string>());

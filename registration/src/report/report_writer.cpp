@@ -43,7 +43,7 @@ std::vector<ReportMarker> with_truth(std::vector<ReportMarker> markers,
 
 Report make_report(const Registration& result, std::string title,
                    const std::map<std::string, int>* truth) {
-  Report r{std::move(title), to_string(result.method), {}, result.missing};
+  Report r{std::move(title), to_string(result.method), {}, result.missing, {}};
   for (const PlacedMarker& p : result.markers)
     r.markers.push_back({p.name, p.vertex, p.prior_vertex, p.step, p.confidence, -1, p.fitted});
   r.markers = with_truth(std::move(r.markers), truth);
@@ -52,7 +52,7 @@ Report make_report(const Registration& result, std::string title,
 
 Report make_report(const ResultFile& result, std::string title,
                    const std::map<std::string, int>* truth) {
-  Report r{std::move(title), result.method, {}, result.missing};
+  Report r{std::move(title), result.method, {}, result.missing, result.mesh_groups};
   const auto get = [](const auto& map, const std::string& name, auto fallback) {
     const auto it = map.find(name);
     return it == map.end() ? fallback : it->second;
@@ -84,8 +84,16 @@ void write_report(const std::filesystem::path& path, const TriMesh& mesh, const 
   json positions = json::array(), faces = json::array();
   for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v)
     for (int d = 0; d < 3; ++d) positions.push_back(rounded(mesh.V(v, d)));
-  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f)
+  // Only the named groups' faces: a mesh's other groups (clothes, helper geometry) would hide it.
+  std::vector<char> drawn_group(mesh.group_names.size(), report.mesh_groups.empty());
+  for (std::size_t g = 0; g < mesh.group_names.size(); ++g)
+    for (const std::string& name : report.mesh_groups)
+      drawn_group[g] |= mesh.group_names[g] == name;
+  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+    const bool grouped = std::size_t(f) < mesh.group_of_face.size();
+    if (grouped && !drawn_group[std::size_t(mesh.group_of_face[std::size_t(f)])]) continue;
     for (int d = 0; d < 3; ++d) faces.push_back(mesh.F(f, d));
+  }
   json markers = json::array();
   for (const ReportMarker& m : report.markers) {
     check(m.vertex, m.name);
