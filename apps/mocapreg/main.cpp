@@ -10,6 +10,7 @@
 #include "demo_command.hpp"
 #include "evaluate_command.hpp"
 #include "pgm/error.hpp"
+#include "priors_command.hpp"
 #include "register_command.hpp"
 #include "registration/file_info.hpp"
 #include "report_command.hpp"
@@ -78,8 +79,9 @@ CLI::App* add_register_command(CLI::App& app, mocapreg::RegisterArgs& reg) {
   registration::RegistrationRequest& req = reg.request;
   r->add_option("--mesh", req.mesh, "mesh file (OBJ, PLY, glTF, FBX, ...)")->required();
   r->add_option("--markers", req.markers, "marker file (C3D, TRC, CSV)")->required();
-  r->add_option("--priors", req.priors, "JSON {\"CLAV\": vertex, ...}: first-step priors")
-      ->required();
+  r->add_option("--priors", req.priors,
+                "JSON {\"CLAV\": vertex, ...}: first-step priors (default: proposed from the "
+                "mesh, as `mocapreg priors` does)");
   r->add_option("-o,--output", reg.output, "RESULT.json to write")->required();
   r->add_option("--frame", req.frame, "0-based frame index, or 'auto' (least limb flexion)")
       ->capture_default_str();
@@ -134,9 +136,12 @@ CLI::App* add_suite_command(CLI::App& app, mocapreg::SuiteArgs& suite) {
   s->add_flag("--real,!--no-real", suite.real, "also the real CMU trials");
   s->add_flag("--compare,!--no-compare", suite.compare, "also the paper's method");
   s->add_flag("--per-case", suite.per_case, "a row and the marker errors per case");
-  s->add_flag("--truth-priors", suite.truth_priors,
-              "every marker's landmark vertex as its prior: the method's own bias, apart from its "
-              "search (a ceiling, not a result)");
+  s->add_option("--priors", suite.priors,
+                "step-1 priors: rough (11 markers 10-30 mm off, as clicked), proposed (the same "
+                "markers as `mocapreg priors` finds them) or truth (every landmark: the method's "
+                "own bias apart from its search, a ceiling)")
+      ->check(CLI::IsMember({"rough", "proposed", "truth"}))
+      ->capture_default_str();
   add_method_options(s, suite.request);
   s->add_flag("-q,--quiet", suite.quiet, "no progress on standard error");
   return s;
@@ -151,6 +156,22 @@ CLI::App* add_evaluate_command(CLI::App& app, mocapreg::EvaluateArgs& eval) {
   add_mesh_units_option(e, eval.mesh_options.units);
   e->add_option("--report", eval.report, "an HTML page of the result with each marker's error");
   return e;
+}
+
+CLI::App* add_priors_command(CLI::App& app, mocapreg::PriorsArgs& pri) {
+  CLI::App* c = app.add_subcommand(
+      "priors", "propose the first step's priors from a mesh of a standing humanoid");
+  c->add_option("--mesh", pri.mesh, "mesh file (OBJ, PLY, glTF, FBX, ...)")->required();
+  c->add_option("--mesh-group", pri.mesh_groups,
+                "the face groups markers may land on (repeatable)");
+  add_mesh_units_option(c, pri.mesh_options.units);
+  c->add_option("--up", pri.up, "the mesh's up axis: auto (detected), +Y, +Z, -Y, ...")
+      ->capture_default_str();
+  c->add_option("--front", pri.front, "the way the body faces: auto (detected), +Z, -Y, ...")
+      ->capture_default_str();
+  c->add_option("-o,--output", pri.output, "PRIORS.json to write")->required();
+  c->add_option("--report", pri.report, "an HTML page of the proposed priors on the mesh");
+  return c;
 }
 
 CLI::App* add_report_command(CLI::App& app, mocapreg::ReportArgs& rep) {
@@ -195,6 +216,8 @@ int main(int argc, char** argv) {
   const CLI::App* d = add_demo_command(app, demo);
   mocapreg::EvaluateArgs eval;
   const CLI::App* e = add_evaluate_command(app, eval);
+  mocapreg::PriorsArgs pri;
+  const CLI::App* p = add_priors_command(app, pri);
   mocapreg::ReportArgs rep;
   const CLI::App* h = add_report_command(app, rep);
   mocapreg::SuiteArgs suite;
@@ -216,6 +239,7 @@ int main(int argc, char** argv) {
     if (*d) return mocapreg::run_demo(demo);
     if (*e) return mocapreg::run_evaluate(eval);
     if (*h) return mocapreg::run_report(rep);
+    if (*p) return mocapreg::run_priors(pri);
     if (*s) return mocapreg::run_suite(suite);
     if (*i) {
       std::cout << registration::describe_file(info_file, info_asf);

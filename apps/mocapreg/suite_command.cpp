@@ -58,7 +58,7 @@ void run_method(const BaseBody& base, const SuiteArgs& args, Method method_value
   o.registration = args.request.options;
   o.registration.method = method_value;
   o.trial_frames = args.trial_frames;
-  o.truth_priors = args.truth_priors;
+  o.priors = suite_priors_from_string(args.priors);
   if (!args.quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
   const SuiteReport report = run_subject_suite(base, o);
   Pooled own, shaped, trials;

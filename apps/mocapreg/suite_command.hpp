@@ -15,7 +15,7 @@ struct SuiteArgs {
   bool real = true;           // also the real CMU trials
   bool compare = true;        // also --method paper
   bool per_case = false;      // a row per case too
-  bool truth_priors = false;  // every landmark as a prior: the method's ceiling
+  std::string priors = "rough";  // rough, proposed (from the mesh) or truth (a ceiling)
   registration::RegistrationRequest
       request;  // the method and its options (the marker set is CMU41)
   bool quiet = false;

@@ -127,10 +127,12 @@ TEST(Subjects, RoughPriorsAreTenToThirtyMillimetresOff) {
 
 TEST(Subjects, TruthPriorsAreEveryLandmark) {
   SKIP_WITHOUT_DATA(kRig);
-  const auto truth = suite_priors(base(), true, 7);
+  const auto truth = suite_priors(base(), SuitePriors::Truth, 7);
   EXPECT_EQ(truth, base().landmark_vertices());
   EXPECT_EQ(truth.size(), 41u);
-  EXPECT_EQ(suite_priors(base(), false, 7), rough_priors(base(), suite_prior_markers(), 7));
+  EXPECT_EQ(suite_priors(base(), SuitePriors::Rough, 7),
+            rough_priors(base(), suite_prior_markers(), 7));
+  EXPECT_EQ(suite_priors(base(), SuitePriors::Proposed, 7).size(), suite_prior_markers().size());
 }
 
 // The figures the README reports come from `mocapreg suite`; these bounds hold them with a

@@ -17,7 +17,8 @@ struct RegistrationRequest {
   LengthUnit mesh_units = LengthUnit::Auto;
   std::vector<std::string> mesh_groups;  // face groups markers may land on (none: all)
   std::string markers;                   // marker file (C3D, TRC, CSV)
-  std::string priors;                    // priors.json (result_io.hpp)
+  std::string priors;                    // priors.json (result_io.hpp); empty: proposed from
+                                         // the mesh (mesh_priors.hpp)
   std::string marker_set;                // a marker set file; empty: the built-in CMU41
   std::string skeleton, motion;          // ASF and its AMC, frame-aligned with the markers; both
                                          // or neither

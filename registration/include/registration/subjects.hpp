@@ -87,8 +87,13 @@ std::map<std::string, int> rough_priors(const BaseBody& base, const std::vector<
                                         unsigned seed);
 // CLAV STRN C7 T10 LFWT RFWT LSHO RSHO LFHD LKNE RKNE.
 const std::vector<std::string>& suite_prior_markers();
-// The suite's priors: rough_priors of suite_prior_markers, or with `truth` every landmark vertex.
-std::map<std::string, int> suite_priors(const BaseBody& base, bool truth, unsigned seed);
+// Where the suite's step-1 priors come from: rough_priors of suite_prior_markers (a person's
+// clicks), the same markers as the mesh proposes them (mesh_priors.hpp), or every marker's
+// landmark vertex (what is left is the method's own bias, apart from its search: a ceiling, not
+// a result).
+enum class SuitePriors { Rough, Proposed, Truth };
+SuitePriors suite_priors_from_string(const std::string& name);  // "rough", "proposed", "truth"
+std::map<std::string, int> suite_priors(const BaseBody& base, SuitePriors source, unsigned seed);
 
 // A walking cycle sampled at phase k / n (a pose of neither half's list).
 BodyPose walking_pose(int k, int n);
@@ -98,9 +103,7 @@ struct SuiteOptions {
   Half half = Half::Test;
   RegistrationOptions registration;
   int trial_frames = 10;  // frames of the fused walking trial per subject (0: none)
-  // Every marker's landmark vertex as its step-1 prior, in place of the 11 rough ones: what is
-  // left is the method's own bias, apart from its search (a ceiling, not a result).
-  bool truth_priors = false;
+  SuitePriors priors = SuitePriors::Rough;
   std::function<void(const std::string&)> progress;
 };
 struct CaseErrors {

@@ -5,6 +5,7 @@
 #include "pgm/error.hpp"
 #include "registration/frame_choice.hpp"
 #include "registration/fusion.hpp"
+#include "registration/mesh_priors.hpp"
 #include "registration/skeleton.hpp"
 
 namespace registration {
@@ -52,7 +53,7 @@ RunInfo run_info(const RegistrationRequest& r, const MarkerSet& set, const TriMe
   RunInfo info;
   info.mesh = r.mesh;
   info.markers = r.markers;
-  info.priors = r.priors;
+  info.priors = r.priors.empty() ? "proposed from the mesh" : r.priors;
   info.marker_set = r.marker_set.empty() ? set.name() + " (built-in)" : r.marker_set;
   info.skeleton = r.skeleton;
   info.motion = r.motion;
@@ -76,9 +77,19 @@ TrialRegistration register_trial(const RegistrationRequest& r) {
   const std::vector<int> candidates =
       naming(r.mesh, [&] { return vertices_of_groups(out.mesh, r.mesh_groups); });
   const MarkerSet set = r.marker_set.empty() ? MarkerSet::cmu41() : MarkerSet::read(r.marker_set);
-  const auto priors = read_priors(r.priors);
-  const Registrar registrar =
-      naming(r.priors, [&] { return Registrar(out.mesh, candidates, set, priors, r.options); });
+  // Without a priors file, the priors the mesh itself suggests (mesh_priors.hpp).
+  std::map<std::string, int> priors;
+  if (r.priors.empty()) {
+    priors = naming(r.mesh, [&] { return propose_priors(out.mesh, candidates).priors; });
+    if (r.options.progress)
+      r.options.progress("no --priors: proposed " + std::to_string(priors.size()) +
+                         " from the mesh (mocapreg priors)");
+  } else {
+    priors = read_priors(r.priors);
+  }
+  const std::string priors_source = r.priors.empty() ? r.mesh + " (proposed priors)" : r.priors;
+  const Registrar registrar = naming(
+      priors_source, [&] { return Registrar(out.mesh, candidates, set, priors, r.options); });
 
   const MarkerTrial trial = read_markers(r.markers);
   const std::vector<std::size_t> frames = chosen_frames(r, trial, set);

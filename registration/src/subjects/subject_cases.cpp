@@ -6,6 +6,7 @@
 #include <random>
 
 #include "pgm/error.hpp"
+#include "registration/mesh_priors.hpp"
 #include "registration/subjects.hpp"
 
 namespace registration {
@@ -191,8 +192,27 @@ const std::vector<std::string>& suite_prior_markers() {
   return names;
 }
 
-std::map<std::string, int> suite_priors(const BaseBody& base, bool truth, unsigned seed) {
-  return truth ? base.landmark_vertices() : rough_priors(base, suite_prior_markers(), seed);
+SuitePriors suite_priors_from_string(const std::string& name) {
+  if (name == "rough") return SuitePriors::Rough;
+  if (name == "proposed") return SuitePriors::Proposed;
+  if (name == "truth") return SuitePriors::Truth;
+  throw pgm::Error("suite priors are rough, proposed or truth, not \"" + name + "\"");
+}
+
+std::map<std::string, int> suite_priors(const BaseBody& base, SuitePriors source, unsigned seed) {
+  switch (source) {
+    case SuitePriors::Truth:
+      return base.landmark_vertices();
+    case SuitePriors::Proposed: {
+      const auto proposed = propose_priors(base.mesh, base.body).priors;
+      std::map<std::string, int> out;
+      for (const std::string& name : suite_prior_markers()) out[name] = proposed.at(name);
+      return out;
+    }
+    case SuitePriors::Rough:
+      break;
+  }
+  return rough_priors(base, suite_prior_markers(), seed);
 }
 
 std::map<std::string, int> rough_priors(const BaseBody& base, const std::vector<std::string>& names,

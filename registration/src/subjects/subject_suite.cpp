@@ -41,7 +41,7 @@ class SuiteRunner {
       : base_(base),
         options_(options),
         reg_(base.mesh, base.body, MarkerSet::cmu41(),
-             suite_priors(base, options.truth_priors, seed), options.registration) {}
+             suite_priors(base, options.priors, seed), options.registration) {}
 
   CaseErrors frame(const std::string& name, const SubjectFrame& f) const {
     const auto t0 = std::chrono::steady_clock::now();
@@ -126,7 +126,7 @@ std::vector<RealTrialReport> run_real_trials(const BaseBody& base,
                                              const std::filesystem::path& data_dir,
                                              const SuiteOptions& options) {
   const Registrar reg(base.mesh, base.body, MarkerSet::cmu41(),
-                      suite_priors(base, options.truth_priors, 37u), options.registration);
+                      suite_priors(base, options.priors, 37u), options.registration);
   const auto truth = base.landmark_vertices();
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(data_dir / "mocap"))

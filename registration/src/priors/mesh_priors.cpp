@@ -1,0 +1,461 @@
+// Step-1 priors from the mesh (mesh_priors.hpp). The landmark rules are height fractions and
+// directions of CMU's marker guide on an adult body standing upright; they are the same rules a
+// person clicking the mesh follows ("the front of the chest at the height of the armpits").
+
+#include "registration/mesh_priors.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <map>
+
+#include "pgm/error.hpp"
+
+namespace registration {
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+// The connected pieces a set of points (two coordinates) falls into: the points binned into
+// square cells, cells 8-connected. Returns each point's piece; pieces are numbered largest first.
+std::vector<int> piece_of(const std::vector<Eigen::Vector2d>& points, double cell,
+                          std::vector<int>* sizes = nullptr) {
+  std::map<std::pair<long, long>, int> piece_of_cell;
+  for (const auto& p : points)
+    piece_of_cell[{long(std::floor(p.x() / cell)), long(std::floor(p.y() / cell))}] = -1;
+  std::vector<int> count;
+  for (auto& [start, label] : piece_of_cell) {
+    if (label >= 0) continue;
+    const int id = int(count.size());
+    count.push_back(0);
+    std::deque<std::pair<long, long>> queue{start};
+    label = id;
+    while (!queue.empty()) {
+      const auto [i, j] = queue.front();
+      queue.pop_front();
+      for (long di = -1; di <= 1; ++di)
+        for (long dj = -1; dj <= 1; ++dj)
+          if (const auto it = piece_of_cell.find({i + di, j + dj});
+              it != piece_of_cell.end() && it->second < 0) {
+            it->second = id;
+            queue.push_back(it->first);
+          }
+    }
+  }
+  std::vector<int> out;
+  for (const auto& p : points) {
+    const int id =
+        piece_of_cell.at({long(std::floor(p.x() / cell)), long(std::floor(p.y() / cell))});
+    ++count[std::size_t(id)];
+    out.push_back(id);
+  }
+  // Renumber largest first.
+  std::vector<int> order(count.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = int(k);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return count[std::size_t(a)] > count[std::size_t(b)]; });
+  std::vector<int> rank(count.size());
+  for (std::size_t k = 0; k < order.size(); ++k) rank[std::size_t(order[k])] = int(k);
+  for (int& id : out) id = rank[std::size_t(id)];
+  if (sizes) {
+    sizes->clear();
+    for (int id : order) sizes->push_back(count[std::size_t(id)]);
+  }
+  return out;
+}
+
+std::vector<int> pieces(const std::vector<Eigen::Vector2d>& points, double cell) {
+  std::vector<int> sizes;
+  piece_of(points, cell, &sizes);
+  return sizes;
+}
+
+class Body {
+ public:
+  Body(const TriMesh& mesh, std::vector<int> candidates)
+      : V_(mesh.V), vertices_(std::move(candidates)) {
+    if (vertices_.empty())
+      for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) vertices_.push_back(int(v));
+    std::vector<char> is_candidate(std::size_t(mesh.num_vertices()), 0);
+    for (int v : vertices_) is_candidate[std::size_t(v)] = 1;
+    for (Eigen::Index k = 0; k < mesh.num_faces(); ++k)
+      if (is_candidate[std::size_t(mesh.F(k, 0))] && is_candidate[std::size_t(mesh.F(k, 1))] &&
+          is_candidate[std::size_t(mesh.F(k, 2))])
+        faces_.push_back(mesh.F.row(k));
+    lo_ = hi_ = V_.row(vertices_.front()).transpose();
+    for (int v : vertices_) {
+      lo_ = lo_.cwiseMin(V_.row(v).transpose());
+      hi_ = hi_.cwiseMax(V_.row(v).transpose());
+    }
+  }
+
+  const std::vector<int>& vertices() const { return vertices_; }
+  const std::vector<Eigen::Vector3i>& faces() const { return faces_; }
+  Vec at(int v) const { return V_.row(v).transpose(); }
+  Vec extent() const { return hi_ - lo_; }
+
+  // The pieces of the slice between fractions lo and hi of `up` from the end it points away
+  // from, in the two other coordinates (cells of 2% of the longest extent).
+  std::vector<int> slice_pieces(const SignedAxis& up, double lo, double hi) const {
+    const int a = up.axis, b = (a + 1) % 3, c = (a + 2) % 3;
+    const double length = extent()(a), cell = 0.02 * extent().maxCoeff();
+    std::vector<Eigen::Vector2d> points;
+    for (int v : vertices_) {
+      const double t = (up.sign > 0 ? V_(v, a) - lo_(a) : hi_(a) - V_(v, a)) / length;
+      if (t >= lo && t <= hi) points.emplace_back(V_(v, b), V_(v, c));
+    }
+    return pieces(points, cell);
+  }
+
+  // Two legs of like size at the bottom and one head at the top.
+  bool stands_along(const SignedAxis& up) const {
+    if (extent()(up.axis) < 0.6 * extent().maxCoeff()) return false;
+    const std::vector<int> feet = slice_pieces(up, 0.03, 0.08);
+    const std::vector<int> head = slice_pieces(up, 0.92, 0.97);
+    if (feet.size() < 2 || head.empty()) return false;
+    int feet_total = 0, head_total = 0;
+    for (int n : feet) feet_total += n;
+    for (int n : head) head_total += n;
+    const bool two_legs = feet[0] + feet[1] >= 0.9 * feet_total && feet[1] >= 0.5 * feet[0];
+    const bool one_head = head[0] >= 0.8 * head_total;
+    return two_legs && one_head;
+  }
+
+  // Height along `up` of a point, as a fraction from the soles.
+  double level(const Vec& p, const SignedAxis& up) const {
+    const int a = up.axis;
+    return (up.sign > 0 ? p(a) - lo_(a) : hi_(a) - p(a)) / extent()(a);
+  }
+
+ private:
+  const Eigen::MatrixX3d& V_;
+  std::vector<int> vertices_;
+  std::vector<Eigen::Vector3i> faces_;  // the faces among the candidates
+  Vec lo_, hi_;
+};
+
+SignedAxis detect_up(const Body& body) {
+  std::vector<SignedAxis> found;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int sign : {1, -1})
+      if (body.stands_along({axis, sign})) found.push_back({axis, sign});
+  if (found.empty())
+    throw pgm::Error(
+        "mesh priors: not a standing humanoid: no axis has two legs at one end and one head at "
+        "the other (give --up if the body stands, arms 0-60 degrees below horizontal)");
+  if (found.size() > 1)
+    throw pgm::Error("mesh priors: the up axis is ambiguous (" + found[0].name() + " or " +
+                     found[1].name() + "): give --up");
+  // Files put a standing body's up along Y or Z; one along X is a body lying down.
+  if (found.front().axis == 0)
+    throw pgm::Error("mesh priors: the body lies along " + found.front().name() +
+                     " (a standing body has Y or Z up): give --up " + found.front().name() +
+                     " if it stands that way");
+  return found.front();
+}
+
+// Front: the feet point forward of the shins.
+SignedAxis detect_front(const Body& body, const SignedAxis& up) {
+  const int lateral_or_depth[2] = {(up.axis + 1) % 3, (up.axis + 2) % 3};
+  // The depth axis is the body's thinnest (arms and shoulders make it wide sideways).
+  const int depth = body.extent()(lateral_or_depth[0]) < body.extent()(lateral_or_depth[1])
+                        ? lateral_or_depth[0]
+                        : lateral_or_depth[1];
+  double foot = 0.0, shin = 0.0;
+  int n_foot = 0, n_shin = 0;
+  for (int v : body.vertices()) {
+    const Vec p = body.at(v);
+    const double t = body.level(p, up);
+    if (t <= 0.02) foot += p(depth), ++n_foot;
+    if (t >= 0.10 && t <= 0.14) shin += p(depth), ++n_shin;
+  }
+  if (n_foot == 0 || n_shin == 0)
+    throw pgm::Error("mesh priors: no feet and shins found to tell the front: give --front");
+  const double forward = foot / n_foot - shin / n_shin;
+  if (std::abs(forward) < 0.005 * body.extent()(up.axis))
+    throw pgm::Error("mesh priors: the feet do not point to a front: give --front");
+  return {depth, forward > 0 ? 1 : -1};
+}
+
+struct Frame {
+  Vec up, front, left;
+  double floor = 0.0, height = 0.0, mid = 0.0;  // mid: the body's lateral centre
+  double level(const Vec& p) const { return (p.dot(up) - floor) / height; }
+  double lateral(const Vec& p) const { return p.dot(left) - mid; }
+};
+
+// Levels and widths of the body read off horizontal slices (fractions of the height, lateral
+// positions in metres from the mid-line).
+struct Slices {
+  const Body& body;
+  const Frame& f;
+
+  // The surface's cross-section at level t within `reach` of the mid-line, as points every
+  // 0.5% of the height along it, with their pieces (faces cut by the plane; the vertices alone
+  // are too sparse: base.obj's come in rings 1-2 cm apart).
+  struct Slice {
+    std::vector<Vec> points;  // (lateral, level, depth)
+    std::vector<int> piece;
+    std::vector<int> sizes;
+  };
+  Slice at(double t, double reach = 0.15) const {
+    Slice s;
+    std::vector<Eigen::Vector2d> flat;
+    const double plane = f.floor + t * f.height, step = 0.005 * f.height;
+    const auto add = [&](const Vec& p) {
+      const double x = f.lateral(p);
+      if (std::abs(x) > reach * f.height) return;
+      s.points.emplace_back(x, t, p.dot(f.front));
+      flat.emplace_back(x, p.dot(f.front));
+    };
+    for (const Eigen::Vector3i& face : body.faces()) {
+      Vec cut[3];
+      int n = 0;
+      for (int e = 0; e < 3; ++e) {
+        const Vec a = body.at(face(e)), b = body.at(face((e + 1) % 3));
+        const double ha = a.dot(f.up) - plane, hb = b.dot(f.up) - plane;
+        if ((ha < 0.0) != (hb < 0.0) && n < 2) cut[n++] = a + (b - a) * (ha / (ha - hb));
+      }
+      if (n < 2) continue;
+      const int samples = 1 + int((cut[1] - cut[0]).norm() / step);
+      for (int k = 0; k <= samples; ++k) add(cut[0] + (cut[1] - cut[0]) * (double(k) / samples));
+    }
+    s.piece = piece_of(flat, 0.01 * f.height, &s.sizes);
+    return s;
+  }
+  // The mean lateral position of a slice's piece.
+  static double centre(const Slice& s, int piece) {
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t k = 0; k < s.points.size(); ++k)
+      if (s.piece[k] == piece) sum += s.points[k].x(), ++n;
+    return n ? sum / n : 0.0;
+  }
+  // The crotch: the highest level at which the legs are two pieces, one each side.
+  double crotch() const {
+    for (double t = 0.60; t >= 0.30; t -= 0.005) {
+      const Slice s = at(t);
+      if (s.sizes.size() >= 2 && s.sizes[1] >= 0.3 * s.sizes[0] &&
+          centre(s, 0) * centre(s, 1) < 0.0 && std::abs(centre(s, 0)) > 0.03 * f.height &&
+          std::abs(centre(s, 1)) > 0.03 * f.height)
+        return t;
+    }
+    throw pgm::Error("mesh priors: no crotch found (two legs) between 30% and 60% of the height");
+  }
+  // The lateral centre of the leg on one side (+1 left, -1 right) at level t.
+  double leg(double t, int side) const {
+    const Slice s = at(t);
+    for (int piece = 0; piece < int(s.sizes.size()) && piece < 3; ++piece)
+      if (centre(s, piece) * side > 0.0) return centre(s, piece);
+    throw pgm::Error("mesh priors: no leg on the " + std::string(side > 0 ? "left" : "right") +
+                     " side at " + std::to_string(int(100 * t)) + "% of the height");
+  }
+  // Lateral extent of the piece nearest the mid-line at level t.
+  double width(double t) const {
+    const Slice s = at(t, 0.2);
+    if (s.points.empty()) return 0.0;
+    std::size_t nearest = 0;
+    for (std::size_t k = 0; k < s.points.size(); ++k)
+      if (std::abs(s.points[k].x()) < std::abs(s.points[nearest].x())) nearest = k;
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t k = 0; k < s.points.size(); ++k)
+      if (s.piece[k] == s.piece[nearest])
+        lo = std::min(lo, s.points[k].x()), hi = std::max(hi, s.points[k].x());
+    return hi - lo;
+  }
+  // The neck: the narrowest level between the shoulders and the head.
+  double neck() const {
+    double best = 0.0, narrowest = INFINITY;
+    for (double t = 0.80; t <= 0.93; t += 0.005)
+      if (const double w = width(t); w > 0.0 && w < narrowest) narrowest = w, best = t;
+    return best;
+  }
+};
+
+// The landmarks as the evaluation defines them on MakeHuman's base.obj (subjects/landmarks.cpp,
+// after CMU's marker guide), with the joints that rule set takes from MakeHuman's rig estimated
+// from the surface instead: the hip from the crotch, the neck and the clavicles from the neck's
+// narrowest cross-section, the knee at a fixed share of the height. The constants were read off
+// base.obj and the subjects suite's development shapes (their rig against these features); the
+// test half's shapes test them.
+class Landmarks {
+ public:
+  Landmarks(const Body& body, const Frame& f) : body_(body), f_(f), slices_{body, f} {
+    crotch_ = slices_.crotch();
+    neck_ = slices_.neck();
+  }
+
+  std::map<std::string, int> find() const {
+    const double H = f_.height;
+    std::map<std::string, int> out;
+    // Head band at 95.5% of the height: the front markers over the temples, the back ones level.
+    for (int s : {1, -1})
+      for (int front : {1, -1}) {
+        const Vec dir = 0.5 * s * f_.left + 0.87 * front * f_.front;
+        out[std::string(s > 0 ? "L" : "R") + (front > 0 ? "FHD" : "BHD")] = best(
+            [&](const Vec& p) { return p.dot(dir) - std::pow(y(p) - 0.955 * H, 2) / kOffLine; },
+            "the head band");
+      }
+    const double clavicle = (neck_ - 0.067) * H, neck01 = (neck_ - 0.0245) * H;
+    const int clav = at(0.0, clavicle + 0.01 * H, f_.front, "CLAV (jugular notch)");
+    out["CLAV"] = clav;
+    out["STRN"] = at(0.0, y(body_.at(clav)) - 0.105 * H, f_.front, "STRN (xiphoid process)");
+    out["C7"] = at(0.0, neck01, -f_.front, "C7 (base of the neck at the back)");
+    out["T10"] = at(0.0, 0.70 * H, -f_.front, "T10 (mid back)");
+    const double hip = (crotch_ + 0.0705) * H, hip_x = 0.0628 * H;
+    const double shoulder_level = (neck_ - 0.07) * H, shoulder_x = 0.1016 * H;
+    const double knee = 0.2794 * H;
+    for (int s : {1, -1}) {
+      const std::string S = s > 0 ? "L" : "R";
+      const Vec lateral = s * f_.left;
+      out[S + "FWT"] = at(s * 1.05 * hip_x, hip + 0.054 * H, f_.front, S + "FWT (ASIS)");
+      out[S + "BWT"] = at(s * 0.027 * H, hip + 0.06 * H, -f_.front, S + "BWT (PSIS)");
+      // Acromion: the top of the shoulder, above the humeral head.
+      const double x0 = s * shoulder_x - s * 0.01, z0 = depth_centre(shoulder_level, x0);
+      out[S + "SHO"] = highest_near(x0, z0, S + "SHO (acromion)");
+
+      // Lateral femoral epicondyle: outermost near the knee joint, on the leg's own side.
+      const double leg_x = slices_.leg(knee / H, s);
+      out[S + "KNE"] = best(
+          [&](const Vec& p) {
+            if ((x(p) - leg_x) * s < -0.08 * H || std::abs(x(p) - leg_x) > 0.08 * H)
+              return -std::numeric_limits<double>::infinity();
+            return p.dot(lateral) - std::pow(y(p) - knee, 2) / kOffLine;
+          },
+          S + "KNE (lateral knee)");
+    }
+    return out;
+  }
+
+ private:
+  // Off the line a landmark is sought along, d metres cost d^2 / kOffLine of extremity.
+  static constexpr double kOffLine = 0.04;
+
+  double y(const Vec& p) const { return p.dot(f_.up) - f_.floor; }  // metres above the soles
+  double x(const Vec& p) const { return f_.lateral(p); }
+
+  template <class Score>
+  int best(Score score, const std::string& what) const {
+    int out = -1;
+    double top = -INFINITY;
+    for (int v : body_.vertices())
+      if (const double s = score(body_.at(v)); s > top) top = s, out = v;
+    if (out < 0) throw pgm::Error("mesh priors: no vertex for " + what);
+    return out;
+  }
+  // Along `dir` from the line at lateral x0 and height y0: the furthest vertex, less a price on
+  // its distance from the line.
+  int at(double x0, double y0, const Vec& dir, const std::string& what) const {
+    return best(
+        [&](const Vec& p) {
+          return p.dot(dir) - (std::pow(x(p) - x0, 2) + std::pow(y(p) - y0, 2)) / kOffLine;
+        },
+        what);
+  }
+  // The highest vertex within 1.2 cm laterally and 2 cm front to back of (x0, z0), the box
+  // widened until it holds one (vertices are centimetres apart on the shoulders).
+  int highest_near(double x0, double z0, const std::string& what) const {
+    for (double widen : {1.0, 1.5, 2.0, 3.0, 4.0}) {
+      const double wx = 0.012 * widen, wz = 0.02 * widen;
+      int out = -1;
+      double top = -std::numeric_limits<double>::infinity();
+      for (int v : body_.vertices()) {
+        const Vec p = body_.at(v);
+        if (std::abs(x(p) - x0) < wx && std::abs(p.dot(f_.front) - z0) < wz && y(p) > top)
+          top = y(p), out = v;
+      }
+      if (out >= 0) return out;
+    }
+    throw pgm::Error("mesh priors: no vertex for " + what);
+  }
+  // The middle of the body front to back at a height (metres above the soles), within 3% of
+  // the height of the lateral position x0.
+  double depth_centre(double height, double x0) const {
+    const auto s = slices_.at(height / f_.height, 0.2);
+    double lo = INFINITY, hi = -INFINITY;
+    for (const Vec& p : s.points)
+      if (std::abs(p.x() - x0) < 0.03 * f_.height)
+        lo = std::min(lo, p.z()), hi = std::max(hi, p.z());
+    return lo <= hi ? 0.5 * (lo + hi) : 0.0;
+  }
+
+  const Body& body_;
+  const Frame& f_;
+  Slices slices_;
+  double crotch_ = 0.0, neck_ = 0.0;
+};
+
+}  // namespace
+
+Eigen::Vector3d SignedAxis::vector() const {
+  return double(sign) * Vec::Unit(axis);
+}
+
+std::string SignedAxis::name() const {
+  return std::string(sign > 0 ? "+" : "-") + char('X' + axis);
+}
+
+SignedAxis signed_axis_from_string(const std::string& text) {
+  std::string t = text;
+  int sign = 1;
+  if (!t.empty() && (t[0] == '+' || t[0] == '-')) sign = t[0] == '-' ? -1 : 1, t.erase(0, 1);
+  if (t.size() != 1 || std::string("XYZxyz").find(t[0]) == std::string::npos)
+    throw pgm::Error("an axis is +X, -X, +Y, -Y, +Z or -Z, not \"" + text + "\"");
+  return {std::toupper(static_cast<unsigned char>(t[0])) - 'X', sign};
+}
+
+PriorProposal propose_priors(const TriMesh& mesh, const std::vector<int>& candidates,
+                             const PriorProposalOptions& options) {
+  for (int v : candidates)
+    if (v < 0 || v >= mesh.num_vertices())
+      throw pgm::Error("mesh priors: candidate vertex " + std::to_string(v) +
+                       " is not in the mesh");
+  if (mesh.num_vertices() == 0) throw pgm::Error("mesh priors: the mesh has no vertices");
+  const Body body(mesh, candidates);
+  PriorProposal out;
+  out.up_detected = !options.up;
+  out.front_detected = !options.front;
+  out.up = options.up ? *options.up : detect_up(body);
+  out.front = options.front ? *options.front : detect_front(body, out.up);
+  if (out.front.axis == out.up.axis)
+    throw pgm::Error("mesh priors: up (" + out.up.name() + ") and front (" + out.front.name() +
+                     ") are the same axis");
+  Frame f;
+  f.up = out.up.vector();
+  f.front = out.front.vector();
+  f.left = f.up.cross(f.front);
+  out.left = f.left;
+  double top = -INFINITY;
+  f.floor = INFINITY;
+  for (int v : body.vertices()) {
+    const double h = body.at(v).dot(f.up);
+    f.floor = std::min(f.floor, h), top = std::max(top, h);
+  }
+  f.height = top - f.floor;
+  out.height = f.height;
+  // The mid-line: the lateral centre of the torso at the chest's height.
+  double sum = 0.0;
+  int n = 0;
+  for (int v : body.vertices()) {
+    const Vec p = body.at(v);
+    if (std::abs((p.dot(f.up) - f.floor) / f.height - 0.72) < 0.02) sum += p.dot(f.left), ++n;
+  }
+  f.mid = n ? sum / n : 0.0;
+  out.priors = Landmarks(body, f).find();
+
+  // What no standing body does: the knees above the shoulders, left and right swapped.
+  const auto pos = [&](const char* m) { return body.at(out.priors.at(m)); };
+  const auto lateral = [&](const char* m) { return pos(m).dot(f.left) - f.mid; };
+  if (!(lateral("LSHO") > 0.05 * f.height && lateral("RSHO") < -0.05 * f.height &&
+        lateral("LKNE") > 0.0 && lateral("RKNE") < 0.0))
+    throw pgm::Error(
+        "mesh priors: the shoulders or knees are not on their sides: not a body "
+        "facing " +
+        out.front.name() + " with " + out.up.name() + " up");
+  return out;
+}
+
+}  // namespace registration
