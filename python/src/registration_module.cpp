@@ -12,6 +12,7 @@
 #include "registration/job.hpp"
 #include "registration/markers.hpp"
 #include "registration/mesh.hpp"
+#include "registration/mesh_priors.hpp"
 #include "registration/registrar.hpp"
 #include "registration/result_io.hpp"
 #include "registration/synth.hpp"
@@ -128,6 +129,25 @@ void bind_registration(py::module_& m) {
       .def("frame", &reg::MarkerTrial::frame, py::arg("index"));
   m.def("read_markers", &reg::read_markers, py::arg("path"), "C3D, TRC or CSV, in metres");
   m.def("read_priors", &reg::read_priors, py::arg("path"), "priors.json: {marker: vertex}");
+  m.def(
+      "propose_priors",
+      [](const reg::TriMesh& mesh, const std::vector<int>& candidates, const std::string& up,
+         const std::string& front) {
+        reg::PriorProposalOptions o;
+        if (up != "auto") o.up = reg::signed_axis_from_string(up);
+        if (front != "auto") o.front = reg::signed_axis_from_string(front);
+        const reg::PriorProposal p = reg::propose_priors(mesh, candidates, o);
+        py::dict out;
+        out["priors"] = p.priors;
+        out["up"] = p.up.name();
+        out["front"] = p.front.name();
+        out["height"] = p.height;
+        return out;
+      },
+      py::arg("mesh"), py::arg("candidates") = std::vector<int>{}, py::arg("up") = "auto",
+      py::arg("front") = "auto",
+      "the first step's priors proposed from a standing humanoid mesh: {priors, up, front, "
+      "height}");
 
   py::class_<reg::Registrar>(m, "Registrar",
                              "Registers frames onto one mesh from the first step's priors")

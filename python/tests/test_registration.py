@@ -64,3 +64,13 @@ def test_bad_input_raises_with_the_file_name(tmp_path, demo):
         registration.Registrar(demo["mesh"], [], {"XYZ": 1, "CLAV": 2, "STRN": 3})
     with pytest.raises(pgm.Error):
         registration.MarkerFrame(["A", "B"], np.zeros((3, 3)))
+
+
+def test_priors_proposed_from_the_mesh_register_the_demo(demo):
+    proposal = registration.propose_priors(demo["mesh"])
+    assert proposal["up"] == "+Y" and proposal["front"] == "+Z"
+    assert {"CLAV", "STRN", "C7", "LKNE", "RKNE"} <= set(proposal["priors"])
+    result = registration.Registrar(demo["mesh"], [], proposal["priors"]).run(demo["trial"].frame(0))
+    assert len(result["markers"]) == 41
+    with pytest.raises(pgm.Error, match="an axis is"):
+        registration.propose_priors(demo["mesh"], up="W")
