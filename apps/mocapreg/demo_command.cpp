@@ -10,6 +10,7 @@
 
 #include "pgm/error.hpp"
 #include "registration/job.hpp"
+#include "registration/report.hpp"
 #include "registration/synth.hpp"
 #include "report.hpp"
 
@@ -163,6 +164,11 @@ void run_body(const DemoArgs& args, const DemoBody& body, const fs::path& dir,
     if (!args.quiet)
       std::cerr << "mocapreg: " << row.label << ": median " << row.summary.median_mm << " mm, "
                 << out.result.seconds << " s\n";
+    if (!args.report.empty() && &body == &demo_bodies().front() && body.frames[k].pose == "walk" &&
+        body.frames[k].drop.empty())
+      write_report(args.report, mesh,
+                   make_report(out.result, "mocapreg demo: " + body.folder + ", " + row.label,
+                               &truth.markers));
     results.rows.push_back(std::move(row));
   }
 }
@@ -200,6 +206,7 @@ void print_parts_table(const DemoResults& results) {
 
 int run_demo(const DemoArgs& args) {
   validate(args.request.options);  // before any output
+  if (!args.report.empty() && !report_available()) write_report(args.report, {}, {});  // says why
   const fs::path root = args.keep.empty() ? temporary_folder() : fs::path(args.keep);
   const bool remove_after = args.keep.empty();
   std::cout << "mocapreg demo: generated bodies with ground truth, method '"
@@ -224,6 +231,8 @@ int run_demo(const DemoArgs& args) {
   print_summary_row(std::cout, "all", summarise(results.all_errors));
   std::cout << describe_confidence(results.all_confidence, results.scored_errors);
   print_parts_table(results);
+  if (!args.report.empty())
+    std::cout << "\nReport of the walking pose (open it in a browser): " << args.report << "\n";
   if (remove_after) fs::remove_all(root);
   return 0;
 }

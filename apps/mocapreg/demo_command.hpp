@@ -11,7 +11,8 @@ namespace mocapreg {
 struct DemoArgs {
   registration::RegistrationRequest request;  // what every case shares: method and marker set
   std::string keep;                           // write the cases here instead of a temporary folder
-  bool skeleton = true;                       // register with the generated skeleton's motion
+  std::string report;    // an HTML page of the first body's walk, with each marker's error
+  bool skeleton = true;  // register with the generated skeleton's motion
   int vertices = 24000;
   unsigned seed = 1;
   bool quiet = false;

@@ -114,6 +114,8 @@ CLI::App* add_demo_command(CLI::App& app, mocapreg::DemoArgs& demo) {
       ->capture_default_str();
   d->add_option("--seed", demo.seed, "noise and prior seed")->capture_default_str();
   d->add_option("--keep", demo.keep, "write the generated cases to this folder and keep them");
+  d->add_option("--report", demo.report,
+                "an HTML page of the walking pose's registration, with each marker's error");
   d->add_flag("--skeleton,!--no-skeleton", demo.skeleton,
               "register with the generated skeleton's motion (bone rotations; default) or from "
               "the markers alone");
