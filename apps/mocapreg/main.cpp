@@ -7,6 +7,7 @@
 #include <iostream>
 #include <new>
 
+#include "batch_command.hpp"
 #include "demo_command.hpp"
 #include "evaluate_command.hpp"
 #include "pgm/error.hpp"
@@ -176,6 +177,24 @@ CLI::App* add_priors_command(CLI::App& app, mocapreg::PriorsArgs& pri) {
   return c;
 }
 
+CLI::App* add_batch_command(CLI::App& app, mocapreg::BatchArgs& batch) {
+  CLI::App* b = app.add_subcommand(
+      "batch",
+      "register every trial of a manifest CSV (trial,mesh,priors[,frames,mesh_group,"
+      "mesh_units]) into a folder; rerunning resumes");
+  b->add_option("manifest", batch.manifest, "MANIFEST.csv")->required();
+  b->add_option("-o,--output", batch.output, "OUTDIR: one RESULT.json per trial")->required();
+  b->add_option("--shard", batch.shard,
+                "I/N: rows I, I+N, ... (0-based), for a Slurm array job or GNU parallel")
+      ->capture_default_str();
+  b->add_option("--jobs", batch.jobs, "rows registered at once")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  add_method_options(b, batch.request);
+  b->add_flag("-q,--quiet", batch.quiet, "no line per row on standard error");
+  return b;
+}
+
 CLI::App* add_report_command(CLI::App& app, mocapreg::ReportArgs& rep) {
   CLI::App* c = app.add_subcommand(
       "report", "an HTML page of a RESULT.json on its mesh, to open in a browser (offline)");
@@ -218,6 +237,8 @@ int main(int argc, char** argv) {
   const CLI::App* d = add_demo_command(app, demo);
   mocapreg::EvaluateArgs eval;
   const CLI::App* e = add_evaluate_command(app, eval);
+  mocapreg::BatchArgs batch;
+  const CLI::App* b = add_batch_command(app, batch);
   mocapreg::PriorsArgs pri;
   const CLI::App* p = add_priors_command(app, pri);
   mocapreg::ReportArgs rep;
@@ -242,6 +263,7 @@ int main(int argc, char** argv) {
     if (*e) return mocapreg::run_evaluate(eval);
     if (*h) return mocapreg::run_report(rep);
     if (*p) return mocapreg::run_priors(pri);
+    if (*b) return mocapreg::run_batch(batch);
     if (*s) return mocapreg::run_suite(suite);
     if (*i) {
       std::cout << registration::describe_file(info_file, info_asf);

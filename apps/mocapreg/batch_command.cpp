@@ -1,0 +1,282 @@
+#include "batch_command.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "pgm/error.hpp"
+#include "pgm/io/atomic_file.hpp"
+#include "registration/mesh_priors.hpp"
+#include "registration/result_io.hpp"
+
+namespace mocapreg {
+
+using namespace registration;
+namespace fs = std::filesystem;
+
+namespace {
+
+// One manifest row, paths resolved against the manifest's folder.
+struct Row {
+  std::size_t line = 0;  // in the manifest, 1-based
+  std::string trial, mesh, priors, frames, mesh_units;
+  std::vector<std::string> mesh_groups;
+  fs::path result;  // OUTDIR/<the trial's path with '/' as '_'>.json
+};
+
+// The fields of one CSV line: commas, double quotes around a field, "" for a quote inside one.
+std::vector<std::string> csv_fields(const std::string& line, const std::string& where) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        out.back() += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        out.back() += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else if (c != '\r') {
+      out.back() += c;
+    }
+  }
+  if (quoted) throw pgm::ParseError(where, 0, "a quoted field is not closed");
+  return out;
+}
+
+std::vector<Row> read_manifest(const fs::path& path, const fs::path& outdir) {
+  std::ifstream in(path);
+  if (!in) throw pgm::ParseError(path.string(), 0, "cannot open the manifest");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  const auto blank = [](const std::string& l) {
+    return l.find_first_not_of(" \t\r") == std::string::npos;
+  };
+  std::size_t h = 0;
+  while (h < lines.size() && blank(lines[h])) ++h;
+  if (h == lines.size()) throw pgm::ParseError(path.string(), 0, "the manifest has no header");
+  std::map<std::string, std::size_t> column;
+  const auto header = csv_fields(lines[h], path.string());
+  for (std::size_t k = 0; k < header.size(); ++k) column[header[k]] = k;
+  for (const char* required : {"trial", "mesh", "priors"})
+    if (!column.count(required))
+      throw pgm::ParseError(path.string(), h + 1,
+                            std::string("the header needs a \"") + required +
+                                "\" column (trial,mesh,priors[,frames,mesh_group,mesh_units])");
+  for (const auto& [name, k] : column)
+    if (name != "trial" && name != "mesh" && name != "priors" && name != "frames" &&
+        name != "mesh_group" && name != "mesh_units")
+      throw pgm::ParseError(path.string(), h + 1, "unknown column \"" + name + "\"");
+  const fs::path base = path.parent_path();
+  const auto resolve = [&](const std::string& p) {
+    return p.empty() || fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
+  };
+  std::vector<Row> rows;
+  std::map<std::string, std::size_t> seen;
+  for (std::size_t i = h + 1; i < lines.size(); ++i) {
+    if (blank(lines[i])) continue;
+    const std::size_t n = i + 1;
+    const auto fields = csv_fields(lines[i], path.string() + ":" + std::to_string(n));
+    if (fields.size() != header.size())
+      throw pgm::ParseError(path.string(), n,
+                            std::to_string(fields.size()) + " fields where the header has " +
+                                std::to_string(header.size()));
+    const auto get = [&](const char* name) {
+      const auto it = column.find(name);
+      return it == column.end() ? std::string() : fields[it->second];
+    };
+    if (get("trial").empty() || get("mesh").empty())
+      throw pgm::ParseError(path.string(), n, "a row needs a trial and a mesh");
+    Row r;
+    r.line = n;
+    r.trial = resolve(get("trial"));
+    r.mesh = resolve(get("mesh"));
+    r.priors = resolve(get("priors"));
+    r.frames = get("frames");
+    r.mesh_units = get("mesh_units");
+    std::stringstream groups(get("mesh_group"));
+    for (std::string g; groups >> g;) r.mesh_groups.push_back(g);  // several: space-separated
+    std::string name = fs::path(get("trial")).lexically_normal().replace_extension().string();
+    std::replace(name.begin(), name.end(), '/', '_');
+    std::replace(name.begin(), name.end(), '\\', '_');
+    r.result = outdir / (name + ".json");
+    if (const auto [it, fresh] = seen.emplace(r.result.string(), n); !fresh)
+      throw pgm::ParseError(path.string(), n,
+                            "trial " + get("trial") + " is already on line " +
+                                std::to_string(it->second) + " (one result per trial)");
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+std::pair<std::size_t, std::size_t> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  try {
+    if (slash != std::string::npos) {
+      std::size_t a = 0, b = 0;
+      const unsigned long i = std::stoul(text.substr(0, slash), &a);
+      const unsigned long k = std::stoul(text.substr(slash + 1), &b);
+      if (a == slash && b == text.size() - slash - 1 && k > 0 && i < k) return {i, k};
+    }
+  } catch (const std::exception&) {
+  }
+  throw pgm::Error("--shard must be I/N with 0 <= I < N, not \"" + text + "\"");
+}
+
+// Whether `result` is there and newer than every input it was made from.
+bool up_to_date(const Row& r) {
+  std::error_code ec;
+  const auto made = fs::last_write_time(r.result, ec);
+  if (ec) return false;
+  for (const std::string& input : {r.trial, r.mesh, r.priors})
+    if (!input.empty()) {
+      const auto t = fs::last_write_time(input, ec);
+      if (ec || t > made) return false;
+    }
+  return true;
+}
+
+struct Outcome {
+  std::string status = "failed", error;  // done, skipped or failed
+  std::size_t placed = 0, untrusted = 0, missing = 0;
+  double spread_mm = -1.0, seconds = 0.0;
+};
+
+std::string csv_quoted(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+}  // namespace
+
+int run_batch(const BatchArgs& a) {
+  validate(a.request.options);
+  const auto [shard, shards] = parse_shard(a.shard);
+  if (a.jobs < 1) throw pgm::Error("--jobs must be at least 1");
+  const fs::path outdir = a.output;
+  fs::create_directories(outdir);
+  std::vector<Row> rows;
+  {
+    const std::vector<Row> all = read_manifest(a.manifest, outdir);
+    for (std::size_t k = shard; k < all.size(); k += shards) rows.push_back(all[k]);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::mutex lock;  // the log, and the proposed priors shared by rows of one mesh
+  std::map<std::string, std::string> proposed;  // mesh, groups, units -> priors file
+  const auto say = [&](const std::string& line) {
+    if (a.quiet) return;
+    std::lock_guard<std::mutex> hold(lock);
+    std::cerr << "mocapreg batch: " << line << "\n";
+  };
+  // A row without priors: the mesh's proposed priors, proposed once per mesh and kept in OUTDIR.
+  const auto priors_for = [&](const Row& r) {
+    if (!r.priors.empty()) return r.priors;
+    std::string key = r.mesh + "|" + r.mesh_units;
+    for (const auto& g : r.mesh_groups) key += "|" + g;
+    std::lock_guard<std::mutex> hold(lock);
+    if (const auto it = proposed.find(key); it != proposed.end()) return it->second;
+    MeshReadOptions o;
+    if (!r.mesh_units.empty()) o.units = length_unit_from_string(r.mesh_units);
+    const TriMesh mesh = read_mesh(r.mesh, o);
+    const auto p = propose_priors(mesh, vertices_of_groups(mesh, r.mesh_groups));
+    const fs::path file = outdir / ("proposed_priors_" + std::to_string(proposed.size()) + "_" +
+                                    fs::path(r.mesh).stem().string() + ".json");
+    write_priors(file, p.priors);
+    return proposed[key] = file.string();
+  };
+
+  std::vector<Outcome> outcomes(rows.size());
+  std::atomic<std::size_t> next{0};
+  const int threads_each = std::max(1, omp_get_max_threads() / a.jobs);
+  const auto work = [&] {
+    omp_set_num_threads(threads_each);
+    for (std::size_t k; (k = next++) < rows.size();) {
+      const Row& r = rows[k];
+      Outcome& out = outcomes[k];
+      const auto started = std::chrono::steady_clock::now();
+      if (up_to_date(r)) {
+        out.status = "skipped";
+        continue;
+      }
+      try {
+        RegistrationRequest q = a.request;
+        q.options.progress = {};
+        q.markers = r.trial;
+        q.mesh = r.mesh;
+        q.mesh_groups = r.mesh_groups;
+        if (!r.mesh_units.empty()) q.mesh_units = length_unit_from_string(r.mesh_units);
+        if (!r.frames.empty()) q.frames = r.frames;
+        q.priors = priors_for(r);
+        const TrialRegistration t = register_trial(q);
+        write_result(r.result, t.result, t.info);
+        out.status = "done";
+        out.placed = t.result.markers.size();
+        out.missing = t.result.missing.size();
+        std::vector<double> spreads;
+        for (const PlacedMarker& m : t.result.markers) {
+          out.untrusted += m.confidence >= 0.0 && m.confidence < kTrustedConfidence;
+          if (m.spread >= 0.0) spreads.push_back(1000.0 * m.spread);
+        }
+        if (!spreads.empty()) {
+          std::nth_element(spreads.begin(), spreads.begin() + spreads.size() / 2, spreads.end());
+          out.spread_mm = spreads[spreads.size() / 2];
+        }
+      } catch (const std::exception& e) {
+        out.error = e.what();
+      }
+      out.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      say(out.status == "done" ? r.trial + ": " + std::to_string(out.placed) + " markers, " +
+                                     std::to_string(out.seconds) + " s"
+                               : a.manifest + ":" + std::to_string(r.line) + ": " + out.error);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < std::min<int>(a.jobs, int(rows.size())); ++j) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+
+  // The shard's figures, one row per trial (a shard of its own file, so shards never collide).
+  const fs::path table =
+      outdir / ("batch_" + std::to_string(shard) + "_of_" + std::to_string(shards) + ".csv");
+  std::size_t done = 0, skipped = 0, failed = 0;
+  pgm::write_file_atomically(table, [&](std::ostream& csv) {
+    csv << "trial,result,status,markers,untrusted,missing,median_spread_mm,seconds,error\n";
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const Outcome& o = outcomes[k];
+      done += o.status == "done", skipped += o.status == "skipped", failed += o.status == "failed";
+      csv << csv_quoted(rows[k].trial) << "," << csv_quoted(rows[k].result.string()) << ","
+          << o.status << ",";
+      if (o.status == "done")
+        csv << o.placed << "," << o.untrusted << "," << o.missing << ","
+            << (o.spread_mm >= 0.0 ? std::to_string(o.spread_mm) : "") << ",";
+      else
+        csv << ",,,,";
+      csv << o.seconds << "," << csv_quoted(o.error) << "\n";
+    }
+  });
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cerr << "mocapreg batch: shard " << shard << "/" << shards << ": " << rows.size()
+            << " rows, " << done << " done, " << skipped << " skipped (up to date), " << failed
+            << " failed, " << seconds << " s; " << table.string() << "\n";
+  return failed ? 1 : 0;
+}
+
+}  // namespace mocapreg
