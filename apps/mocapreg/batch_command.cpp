@@ -15,6 +15,7 @@
 
 #include "pgm/error.hpp"
 #include "pgm/io/atomic_file.hpp"
+#include "progress_line.hpp"
 #include "registration/mesh_priors.hpp"
 #include "registration/result_io.hpp"
 
@@ -179,10 +180,27 @@ int run_batch(const BatchArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   std::mutex lock;  // the log, and the proposed priors shared by rows of one mesh
   std::map<std::string, std::string> proposed;  // mesh, groups, units -> priors file
-  const auto say = [&](const std::string& line) {
-    if (a.quiet) return;
+  ProgressLine progress("mocapreg batch: ");
+  std::size_t finished = 0;
+  // A row's end: its line (an error stays on the screen), rows left and the time they need.
+  const auto said = [&](const Row& r, const Outcome& out) {
     std::lock_guard<std::mutex> hold(lock);
-    std::cerr << "mocapreg batch: " << line << "\n";
+    ++finished;
+    if (out.status == "failed") {
+      progress.print(a.manifest + ":" + std::to_string(r.line) + ": " + out.error);
+      return;
+    }
+    if (a.quiet) return;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::string line = "row " + std::to_string(finished) + " of " + std::to_string(rows.size()) +
+                       ", " + r.trial + ": " + out.status;
+    if (out.status == "done") line += " (" + std::to_string(out.placed) + " markers)";
+    if (finished < rows.size())
+      line += ", about " +
+              std::to_string(int(elapsed / double(finished) * double(rows.size() - finished))) +
+              " s left";
+    progress.update(line);
   };
   // A row without priors: the mesh's proposed priors, proposed once per mesh and kept in OUTDIR.
   const auto priors_for = [&](const Row& r) {
@@ -212,6 +230,7 @@ int run_batch(const BatchArgs& a) {
       const auto started = std::chrono::steady_clock::now();
       if (up_to_date(r)) {
         out.status = "skipped";
+        said(r, out);
         continue;
       }
       try {
@@ -242,9 +261,7 @@ int run_batch(const BatchArgs& a) {
       }
       out.seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      say(out.status == "done" ? r.trial + ": " + std::to_string(out.placed) + " markers, " +
-                                     std::to_string(out.seconds) + " s"
-                               : a.manifest + ":" + std::to_string(r.line) + ": " + out.error);
+      said(r, out);
     }
   };
   std::vector<std::thread> pool;
@@ -273,9 +290,11 @@ int run_batch(const BatchArgs& a) {
   });
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::cerr << "mocapreg batch: shard " << shard << "/" << shards << ": " << rows.size()
-            << " rows, " << done << " done, " << skipped << " skipped (up to date), " << failed
-            << " failed, " << seconds << " s; " << table.string() << "\n";
+  std::ostringstream summary;
+  summary << "shard " << shard << "/" << shards << ": " << rows.size() << " rows, " << done
+          << " done, " << skipped << " skipped (up to date), " << failed << " failed, " << seconds
+          << " s; " << table.string();
+  progress.print(summary.str());
   return failed ? 1 : 0;
 }
 

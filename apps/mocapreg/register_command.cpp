@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "progress_line.hpp"
 #include "registration/report.hpp"
 
 namespace mocapreg {
@@ -36,11 +37,9 @@ int run_register(const RegisterArgs& a) {
   if (!a.report.empty() && !report_available())
     write_report(a.report, {}, {});  // says why, before the registration runs
   RegistrationRequest request = a.request;
-  if (!a.quiet)
-    request.options.progress = [](const std::string& line) {
-      std::cerr << "mocapreg: " << line << "\n";
-    };
+  if (!a.quiet) request.options.progress = progress_line();
   const TrialRegistration out = register_trial(request);
+  request.options.progress = nullptr;  // ends the progress line
   if (!a.export_ply.empty()) {
     std::vector<ColouredPoint> points;
     for (const PlacedMarker& m : out.result.markers) {

@@ -1,5 +1,7 @@
 #include "suite_command.hpp"
 
+#include "progress_line.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -59,7 +61,7 @@ void run_method(const BaseBody& base, const SuiteArgs& args, Method method_value
   o.registration.method = method_value;
   o.trial_frames = args.trial_frames;
   o.priors = suite_priors_from_string(args.priors);
-  if (!args.quiet) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+  if (!args.quiet) o.progress = progress_line("");
   const SuiteReport report = run_subject_suite(base, o);
   Pooled own, shaped, trials;
   own.add(report.own_rest);

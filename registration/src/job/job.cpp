@@ -1,5 +1,7 @@
 #include "registration/job.hpp"
 
+#include <chrono>
+#include <cstdio>
 #include <optional>
 
 #include "pgm/error.hpp"
@@ -66,6 +68,12 @@ RunInfo run_info(const RegistrationRequest& r, const MarkerSet& set, const TriMe
   return info;
 }
 
+std::string seconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", s);
+  return text;
+}
+
 }  // namespace
 
 TrialRegistration register_trial(const RegistrationRequest& r) {
@@ -95,10 +103,21 @@ TrialRegistration register_trial(const RegistrationRequest& r) {
   const std::vector<std::size_t> frames = chosen_frames(r, trial, set);
   const std::vector<std::optional<BoneRotations>> bones = frame_bones(r, frames);
   std::vector<Registration> results;
-  for (std::size_t i = 0; i < frames.size(); ++i)
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (r.options.progress && frames.size() > 1) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::string line = "frame " + std::to_string(i + 1) + " of " + std::to_string(frames.size()) +
+                         ", " + seconds(elapsed) + " s";
+      if (i > 0)
+        line += ", about " + seconds(elapsed / double(i) * double(frames.size() - i)) + " s left";
+      r.options.progress(line);
+    }
     results.push_back(naming(r.markers + " (frame " + std::to_string(frames[i]) + ")", [&] {
       return registrar.run(trial.frame(frames[i]), bones[i] ? &*bones[i] : nullptr);
     }));
+  }
   // One vertex per marker over the frames.
   out.result = results.size() == 1
                    ? results.front()
