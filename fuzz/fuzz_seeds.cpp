@@ -285,6 +285,10 @@ void write_registration_seeds(const fs::path& out, const fs::path& source) {
 
   // JSON files: priors and truth from write_case, a result from write_result, the marker set.
   put(out / "fuzz_priors_json", "priors.json", slurp(work / "priors.json"));
+  put(out / "fuzz_manifest_csv", "manifest.csv",
+      "trial,mesh,priors,frames,mesh_group,mesh_units\n"
+      "trials/a.c3d,body.obj,priors.json,0:10:2,body,dm\n"
+      "\"trials/b, \"\"quoted\"\".c3d\",/abs/body.obj,,,\"body helper\",\n");
   put(out / "fuzz_truth_json", "truth.json", slurp(work / "truth.json"));
   Registration result;
   for (const auto& [marker, vertex] : demo.priors) {
