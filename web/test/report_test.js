@@ -45,7 +45,8 @@ function check(ok, what) {
       for (let i = 0; i < d.length; i += 4) {
         const [r, gr, b] = [d[i], d[i + 1], d[i + 2]];
         if (Math.abs(r - 244) + Math.abs(gr - 245) + Math.abs(b - 247) > 30) drawn += 1;
-        if ((r > 150 && gr < 90 && b < 90) || (gr > 120 && r < 90 && b < 110)) marker += 1;
+        // The spheres are the only saturated colours (the body and background are greys).
+        if (Math.max(r, gr, b) - Math.min(r, gr, b) > 80) marker += 1;
       }
       return { drawn: drawn / (d.length / 4), marker };
     });
