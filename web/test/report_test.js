@@ -58,11 +58,14 @@ function check(ok, what) {
     check(await page.evaluate(() => window.pgmregReport.markers) === Number(expected),
           'the page does not know every marker');
 
-    await page.click('#markers tbody tr[data-marker="LELB"]');
-    check(await page.evaluate(() => window.pgmregReport.selected) === 'LELB',
-          'a click on the LELB row did not select it');
-    check(await page.locator('tr.selected').getAttribute('data-marker') === 'LELB',
-          'the LELB row is not highlighted');
+    // A click on a row (the third) selects its marker.
+    const row = page.locator('#markers tbody tr').nth(2);
+    const name = await row.getAttribute('data-marker');
+    await row.click();
+    check(await page.evaluate(() => window.pgmregReport.selected) === name,
+          `a click on the ${name} row did not select it`);
+    check(await page.locator('tr.selected').getAttribute('data-marker') === name,
+          `the ${name} row is not highlighted`);
 
     // Hover the sternum marker's sphere (on the front, facing the camera): its tooltip.
     await page.evaluate(() => window.pgmregReport.select('STRN'));
