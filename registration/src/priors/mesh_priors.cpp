@@ -1,6 +1,6 @@
-// Step-1 priors from the mesh (mesh_priors.hpp). The landmark rules are height fractions and
-// directions of CMU's marker guide on an adult body standing upright; they are the same rules a
-// person clicking the mesh follows ("the front of the chest at the height of the armpits").
+// Step-1 priors from the mesh (mesh_priors.hpp): the body's axes from cross-sections of its
+// surface, then the evaluation's landmark rules (after CMU's marker guide) with the joints they
+// need estimated from the same cross-sections (the crotch, the neck).
 
 #include "registration/mesh_priors.hpp"
 
@@ -81,10 +81,14 @@ class Body {
       for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) vertices_.push_back(int(v));
     std::vector<char> is_candidate(std::size_t(mesh.num_vertices()), 0);
     for (int v : vertices_) is_candidate[std::size_t(v)] = 1;
-    for (Eigen::Index k = 0; k < mesh.num_faces(); ++k)
+    for (Eigen::Index k = 0; k < mesh.num_faces(); ++k) {
+      if (mesh.F.row(k).minCoeff() < 0 || mesh.F.row(k).maxCoeff() >= mesh.num_vertices())
+        throw pgm::Error("mesh priors: face " + std::to_string(k) +
+                         " names a vertex the mesh lacks");
       if (is_candidate[std::size_t(mesh.F(k, 0))] && is_candidate[std::size_t(mesh.F(k, 1))] &&
           is_candidate[std::size_t(mesh.F(k, 2))])
         faces_.push_back(mesh.F.row(k));
+    }
     lo_ = hi_ = V_.row(vertices_.front()).transpose();
     for (int v : vertices_) {
       lo_ = lo_.cwiseMin(V_.row(v).transpose());
