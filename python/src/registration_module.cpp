@@ -14,6 +14,7 @@
 #include "registration/mesh.hpp"
 #include "registration/mesh_priors.hpp"
 #include "registration/registrar.hpp"
+#include "registration/report.hpp"
 #include "registration/result_io.hpp"
 #include "registration/synth.hpp"
 
@@ -35,6 +36,7 @@ py::dict to_dict(const reg::Registration& r) {
     d["confidence"] = m.confidence >= 0.0 ? py::object(py::float_(m.confidence)) : py::none();
     d["fit_residual"] = m.fit_residual >= 0.0 ? py::object(py::float_(m.fit_residual)) : py::none();
     d["spread"] = m.spread >= 0.0 ? py::object(py::float_(m.spread)) : py::none();
+    d["fitted"] = m.fitted.allFinite() ? py::object(py::cast(m.fitted)) : py::none();
     d["frames"] = m.frames;
     markers.append(d);
   }
@@ -208,6 +210,41 @@ void bind_registration(py::module_& m) {
       "what `mocapreg register` does, from files: frame (a number, auto) or frames (a range, "
       "fused); skeleton and motion (ASF, AMC) for the articulated method");
 
+  m.def(
+      "write_report",
+      [](const std::filesystem::path& path, const reg::TriMesh& mesh, const py::dict& result,
+         const std::string& title, const std::optional<std::map<std::string, int>>& truth,
+         const std::vector<std::string>& mesh_groups) {
+        reg::Report report;
+        report.title = title;
+        report.method = result.contains("method") ? result["method"].cast<std::string>() : "";
+        report.mesh_groups = mesh_groups;
+        if (result.contains("missing"))
+          report.missing = result["missing"].cast<std::vector<std::string>>();
+        for (const auto& item : result["markers"].cast<py::list>()) {
+          const py::dict m = item.cast<py::dict>();
+          reg::ReportMarker r;
+          r.name = m["name"].cast<std::string>();
+          r.vertex = m["vertex"].cast<int>();
+          if (m.contains("prior_vertex")) r.prior_vertex = m["prior_vertex"].cast<int>();
+          if (m.contains("step")) r.step = m["step"].cast<int>();
+          if (m.contains("confidence") && !m["confidence"].is_none())
+            r.confidence = m["confidence"].cast<double>();
+          if (m.contains("fitted") && !m["fitted"].is_none())
+            r.fitted = m["fitted"].cast<Eigen::Vector3d>();
+          if (truth)
+            if (const auto it = truth->find(r.name); it != truth->end())
+              r.truth_vertex = it->second;
+          report.markers.push_back(r);
+        }
+        reg::write_report(path, mesh, report);
+      },
+      py::arg("path"), py::arg("mesh"), py::arg("result"), py::arg("title") = "pgmreg report",
+      py::arg("truth") = py::none(), py::arg("mesh_groups") = std::vector<std::string>{},
+      "the HTML page of a result dict (Registrar.run, register_trial) on its mesh, as "
+      "`mocapreg --report` writes it; truth: {marker: vertex} for each marker's error");
+  m.def("report_available", &reg::report_available,
+        "whether this build has the HTML report (it needs Node.js and web/node_modules)");
   m.def(
       "demo_case",
       [](int target_vertices, int frames, unsigned seed) {

@@ -74,3 +74,18 @@ def test_priors_proposed_from_the_mesh_register_the_demo(demo):
     assert len(result["markers"]) == 41
     with pytest.raises(pgm.Error, match="an axis is"):
         registration.propose_priors(demo["mesh"], up="W")
+
+
+def test_a_result_as_an_html_report(tmp_path, demo):
+    if not registration.report_available():
+        pytest.skip("this build has no HTML report (needs web/node_modules)")
+    result = registration.Registrar(demo["mesh"], [], demo["priors"]).run(demo["trial"].frame(0))
+    assert all(m["fitted"] is not None and len(m["fitted"]) == 3 for m in result["markers"])
+    page = tmp_path / "r.html"
+    registration.write_report(page, demo["mesh"], result, "from python", truth=demo["truth"])
+    text = page.read_text()
+    assert "from python" in text and '"error_mm":' in text and "@REPORT_DATA@" not in text
+    bad = dict(result, markers=[dict(result["markers"][0], vertex=10**8)])
+    with pytest.raises(pgm.Error, match="does not have"):
+        registration.write_report(tmp_path / "bad.html", demo["mesh"], bad)
+    assert not (tmp_path / "bad.html").exists()
