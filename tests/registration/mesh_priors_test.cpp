@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base_body.hpp"
 #include "pgm/error.hpp"
 #include "registration/mesh_priors.hpp"
 #include "registration/subjects.hpp"
@@ -18,11 +19,10 @@ using namespace registration;
 
 namespace {
 
-constexpr const char* kRig = "mesh/makehuman/default.mhskel";
+constexpr const char* kRig = test_support::kMakeHumanRig;
 
 const BaseBody& base() {
-  static const BaseBody b = load_base_body(test_support::shared_data());
-  return b;
+  return test_support::base_body();
 }
 
 // Each proposed prior's distance (metres) to the marker's reference vertex on V.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "base_body.hpp"
 #include "registration/evaluate.hpp"
 #include "registration/subjects.hpp"
 #include "test_support.hpp"
@@ -13,11 +14,10 @@ using namespace registration;
 
 namespace {
 
-constexpr const char* kRig = "mesh/makehuman/default.mhskel";
+constexpr const char* kRig = test_support::kMakeHumanRig;
 
 const BaseBody& base() {
-  static const BaseBody b = load_base_body(test_support::shared_data());
-  return b;
+  return test_support::base_body();
 }
 
 double median(std::vector<double> v) {
