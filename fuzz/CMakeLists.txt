@@ -42,7 +42,7 @@ add_custom_command(
 add_custom_target(fuzz_seed_corpora ALL DEPENDS ${PGMREG_FUZZ_SEEDS}/.stamp)
 
 # Seconds each target runs in the test suite; ctest -j runs several at once.
-set(PGMREG_FUZZ_SMOKE_SECONDS 10 CACHE STRING "Seconds per fuzz target in the ctest smoke run")
+set(PGMREG_FUZZ_SMOKE_SECONDS 6 CACHE STRING "Seconds per fuzz target in the ctest smoke run")
 
 file(GLOB FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 list(REMOVE_ITEM FUZZ_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds.cpp)

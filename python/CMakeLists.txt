@@ -18,6 +18,8 @@ set_target_properties(pgm registration PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # NO_EXTRAS: no link-time optimisation (its serial-LTRANS warning) and no stripping.
 pybind11_add_module(_pgmreg NO_EXTRAS src/module.cpp src/pgm_module.cpp src/registration_module.cpp)
 target_link_libraries(_pgmreg PRIVATE pgm registration pgmreg_warnings)
+# The bindings are thin wrappers, and pybind11 at -O3 takes minutes of CI to compile.
+target_compile_options(_pgmreg PRIVATE -O1)
 set(PGMREG_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR})
 set_target_properties(_pgmreg PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PGMREG_PYTHON_DIR}/pgmreg)
 configure_file(pgmreg/__init__.py ${PGMREG_PYTHON_DIR}/pgmreg/__init__.py COPYONLY)
