@@ -58,6 +58,7 @@ int run_register(const RegisterArgs& a) {
     Report report =
         make_report(out.result, a.request.markers + " on " + a.request.mesh + ", " + frames);
     report.mesh_groups = a.request.mesh_groups;
+    add_frames(report, out.frames, out.info.frames);
     write_report(a.report, out.mesh, report);
   }
   if (!a.quiet) {

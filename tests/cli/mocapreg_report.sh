@@ -29,6 +29,10 @@ done
 grep -q '"error_mm":' "$work/e.html" || fail "evaluate's page has no errors"
 node "$src/web/test/report_test.js" "$work/e.html" 41 "$1/report_test.png" || fail "e.html in Chromium"
 node "$src/web/test/report_test.js" "$work/rr.html" 41 || fail "rr.html in Chromium"
+# Several frames fused: the page has each frame's own placements and a slider.
+"$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" \
+  --frames 6:18:3 -q -o "$work/f.json" --report "$work/f.html" || fail "register --frames --report"
+node "$src/web/test/report_test.js" "$work/f.html" 41 | grep -q "41 markers, 4 frames" || fail "f.html: no slider over the 4 frames"
 # The proposed priors, to check before use.
 "$bin" priors --mesh "$case/body.obj" -o "$work/p.json" --report "$work/p.html" 2> /dev/null || fail "priors --report"
 grep -q "up +Y (detected), front +Z (detected)" "$work/p.html" || fail "the priors page does not say the axes"

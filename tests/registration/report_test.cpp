@@ -123,6 +123,30 @@ TEST(Report, CarriesTheMarkersTheirTruthAndTheMeshIntoThePage) {
   fs::remove(path);
 }
 
+TEST(Report, CarriesEachFramesOwnPlacementsForTheSlider) {
+  if (!report_available()) GTEST_SKIP() << "this build has no report page (needs web/node_modules)";
+  const TriMesh mesh = tetrahedron();
+  Registration one = two_markers(mesh), other = two_markers(mesh);
+  other.markers[0].vertex = 2;
+  other.markers.pop_back();  // the second frame did not place the other marker
+  Report report = make_report(one, "frames");
+  add_frames(report, {one, other}, {6, 9});
+  const fs::path path = temp("frames.html");
+  write_report(path, mesh, report);
+  const std::string page = slurp(path);
+  const std::string open = "<script type=\"application/json\" id=\"report-data\">";
+  const std::size_t from = page.find(open) + open.size(), to = page.find("</script>", from);
+  const json frames = json::parse(page.substr(from, to - from))["frames"];
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0]["label"], "frame 6");
+  EXPECT_EQ(frames[1]["label"], "frame 9");
+  EXPECT_EQ(frames[1]["markers"]["CLAV"]["vertex"], 2);
+  EXPECT_EQ(frames[1]["markers"]["CLAV"]["position"], json::array({0.0, 1.0, 0.0}));
+  EXPECT_FALSE(frames[1]["markers"].contains("</script><b>"));
+  EXPECT_TRUE(frames[0]["markers"]["</script><b>"]["fitted"].is_null());
+  fs::remove(path);
+}
+
 TEST(Report, DrawsOnlyTheCandidateGroupsFaces) {
   if (!report_available()) GTEST_SKIP() << "this build has no report page (needs web/node_modules)";
   TriMesh mesh = tetrahedron();

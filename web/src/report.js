@@ -93,15 +93,15 @@ for (const m of data.markers) {
   found.userData.marker = m;
   pickable.push(found);
   if (m.prior_position) ball(m.prior_position, COLOURS.prior, radius * 0.6);
-  if (m.fitted) {
-    ball(m.fitted, COLOURS.fitted, radius * 0.45);
-    line(m.fitted, m.position, COLOURS.fitted);
-  }
+  // The marker after the fit, with its line to the vertex (hidden where a frame has none).
+  const fitted = ball(m.fitted || m.position, COLOURS.fitted, radius * 0.45);
+  const fittedLine = line(m.fitted || m.position, m.position, COLOURS.fitted);
+  fitted.visible = fittedLine.visible = !!m.fitted;
   if (m.truth_position && m.error_mm > 0) {
     ball(m.truth_position, COLOURS.truth, radius * 0.5);
     line(m.truth_position, m.position, COLOURS.truth);
   }
-  entries.set(m.name, { marker: m, found });
+  entries.set(m.name, { marker: m, found, fitted, fittedLine });
 }
 
 // --- the table ---------------------------------------------------------------------------
@@ -147,6 +147,41 @@ document.getElementById('legend').innerHTML = legend
   .join('');
 if (data.missing && data.missing.length)
   document.getElementById('missing').textContent = 'not placed: ' + data.missing.join(' ');
+
+// --- the frame slider: 0 is the answer (several frames fused), k the k-th frame's own ------
+const trialFrames = data.frames || [];
+let frame = 0;
+const confidenceColumn = columns.findIndex(([h]) => h === 'confidence');
+function showFrame(k) {
+  frame = Math.max(0, Math.min(k, trialFrames.length));
+  for (const [name, e] of entries) {
+    const p = frame === 0 ? e.marker : trialFrames[frame - 1].markers[name];
+    e.found.visible = !!p;
+    e.fitted.visible = e.fittedLine.visible = !!(p && p.fitted);
+    if (p) {
+      e.found.position.fromArray(p.position);
+      const rated = { confidence: p.confidence, trusted: p.confidence >= data.trusted_confidence };
+      e.found.material.color.setHex(COLOURS[kind(rated)]);
+      if (p.fitted) {
+        e.fitted.position.fromArray(p.fitted);
+        e.fittedLine.geometry.setFromPoints([new THREE.Vector3().fromArray(p.fitted),
+                                             new THREE.Vector3().fromArray(p.position)]);
+      }
+    }
+    e.row.cells[1].textContent = p ? p.vertex : 'not placed';
+    if (confidenceColumn >= 0) e.row.cells[confidenceColumn].textContent = p ? fmt(p.confidence, 2) : '-';
+  }
+  document.getElementById('frame-label').textContent =
+    frame === 0 ? `the answer, ${trialFrames.length} frames fused` : trialFrames[frame - 1].label;
+}
+if (trialFrames.length > 1) {
+  document.getElementById('frames').innerHTML =
+    `<label>frame <input id="frame" type="range" min="0" max="${trialFrames.length}" value="0"></label> ` +
+    '<span id="frame-label"></span>';
+  const input = document.getElementById('frame');
+  input.addEventListener('input', () => showFrame(Number(input.value)));
+  showFrame(0);
+}
 
 // --- selection and hover -----------------------------------------------------------------
 let selected = null;
@@ -222,6 +257,9 @@ renderer.setAnimationLoop(() => {
 window.pgmregReport = {
   get frames() { return frames; },
   markers: data.markers.length,
+  frames_in_page: trialFrames.length,
+  get frame() { return frame; },
+  showFrame,
   select,
   get selected() { return selected; },
   describe: (name) => (entries.has(name) ? describe(entries.get(name).marker) : null),

@@ -77,9 +77,22 @@ function check(ok, what) {
     check(await tip.isVisible(), 'no tooltip over the STRN sphere');
     check((await tip.textContent()).startsWith('STRN'), 'the tooltip does not name STRN');
 
+    // Several frames: the slider shows a frame's own placements, and back to the answer.
+    const framesInPage = await page.evaluate(() => window.pgmregReport.frames_in_page);
+    if (framesInPage > 1) {
+      const slider = page.locator('#frame');
+      await slider.fill('1');
+      check(await page.evaluate(() => window.pgmregReport.frame) === 1, 'the slider did not go to frame 1');
+      check((await page.locator('#frame-label').textContent()).startsWith('frame '),
+            'the slider does not name the frame');
+      await slider.fill('0');
+      check(await page.evaluate(() => window.pgmregReport.frame) === 0, 'the slider did not come back');
+    }
+
     if (shot) await page.screenshot({ path: shot });
     check(problems.length === 0, problems.join('\n'));
-    console.log(`report ok: ${rows} markers, ${(100 * pixels.drawn).toFixed(1)}% of the view drawn`);
+    console.log(`report ok: ${rows} markers, ${framesInPage} frames, ` +
+                `${(100 * pixels.drawn).toFixed(1)}% of the view drawn`);
   } finally {
     await browser.close();
   }

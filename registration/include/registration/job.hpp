@@ -32,9 +32,10 @@ struct RegistrationRequest {
 inline constexpr double kFusionAgreement = 0.012;
 
 struct TrialRegistration {
-  Registration result;  // the frame's, or the frames' fused
-  RunInfo info;         // what RESULT.json records about the run
-  TriMesh mesh;         // as read
+  Registration result;               // the frame's, or the frames' fused
+  std::vector<Registration> frames;  // several frames: each one's own (in info.frames' order)
+  RunInfo info;                      // what RESULT.json records about the run
+  TriMesh mesh;                      // as read
 };
 
 // Runs the request. Throws pgm::Error for a bad option, and pgm::Error or pgm::ParseError naming

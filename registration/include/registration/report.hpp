@@ -27,12 +27,19 @@ struct ReportMarker {
   Eigen::Vector3d fitted = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
+// One frame of several, for the page's frame slider: what that frame alone placed.
+struct ReportFrame {
+  std::string label;
+  std::vector<ReportMarker> markers;
+};
+
 struct Report {
   std::string title;
   std::string method;
-  std::vector<ReportMarker> markers;
+  std::vector<ReportMarker> markers;  // the answer (several frames: fused)
   std::vector<std::string> missing;
   std::vector<std::string> mesh_groups;  // the face groups drawn (the candidates'); empty: all
+  std::vector<ReportFrame> frames;       // several frames: each one's, for the slider
 };
 
 // From a registration or a RESULT.json, with the true vertices (marker -> vertex) when known.
@@ -40,6 +47,9 @@ Report make_report(const Registration& result, std::string title,
                    const std::map<std::string, int>* truth = nullptr);
 Report make_report(const ResultFile& result, std::string title,
                    const std::map<std::string, int>* truth = nullptr);
+// Adds each frame's own placements (register_trial's `frames`) for the frame slider.
+void add_frames(Report& report, const std::vector<Registration>& frames,
+                const std::vector<std::size_t>& frame_numbers);
 
 // Whether this build has the report's page (it needs Node.js and web/node_modules to build).
 bool report_available();

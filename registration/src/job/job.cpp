@@ -122,6 +122,7 @@ TrialRegistration register_trial(const RegistrationRequest& r) {
   out.result = results.size() == 1
                    ? results.front()
                    : fuse_registrations(results, out.mesh.V, kFusionAgreement * registrar.height());
+  if (results.size() > 1) out.frames = std::move(results);
   out.info = run_info(r, set, out.mesh, frames);
   return out;
 }

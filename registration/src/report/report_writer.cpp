@@ -39,20 +39,30 @@ std::vector<ReportMarker> with_truth(std::vector<ReportMarker> markers,
   return markers;
 }
 
+ReportMarker as_report(const PlacedMarker& p) {
+  return {p.name, p.vertex, p.prior_vertex, p.step, p.confidence, -1, p.fitted};
+}
+
 }  // namespace
 
 Report make_report(const Registration& result, std::string title,
                    const std::map<std::string, int>* truth) {
-  Report r{std::move(title), to_string(result.method), {}, result.missing, {}};
-  for (const PlacedMarker& p : result.markers)
-    r.markers.push_back({p.name, p.vertex, p.prior_vertex, p.step, p.confidence, -1, p.fitted});
+  Report r;
+  r.title = std::move(title);
+  r.method = to_string(result.method);
+  r.missing = result.missing;
+  for (const PlacedMarker& p : result.markers) r.markers.push_back(as_report(p));
   r.markers = with_truth(std::move(r.markers), truth);
   return r;
 }
 
 Report make_report(const ResultFile& result, std::string title,
                    const std::map<std::string, int>* truth) {
-  Report r{std::move(title), result.method, {}, result.missing, result.mesh_groups};
+  Report r;
+  r.title = std::move(title);
+  r.method = result.method;
+  r.missing = result.missing;
+  r.mesh_groups = result.mesh_groups;
   const auto get = [](const auto& map, const std::string& name, auto fallback) {
     const auto it = map.find(name);
     return it == map.end() ? fallback : it->second;
@@ -63,6 +73,16 @@ Report make_report(const ResultFile& result, std::string title,
                          get(result.fitted, name, ReportMarker{}.fitted)});
   r.markers = with_truth(std::move(r.markers), truth);
   return r;
+}
+
+void add_frames(Report& report, const std::vector<Registration>& frames,
+                const std::vector<std::size_t>& frame_numbers) {
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    ReportFrame f;
+    f.label = "frame " + std::to_string(k < frame_numbers.size() ? frame_numbers[k] : k);
+    for (const PlacedMarker& p : frames[k].markers) f.markers.push_back(as_report(p));
+    report.frames.push_back(std::move(f));
+  }
 }
 
 bool report_available() {
@@ -123,11 +143,26 @@ void write_report(const std::filesystem::path& path, const TriMesh& mesh, const 
     }
     markers.push_back(std::move(jm));
   }
+  // Each frame's placements by marker name (the slider moves the spheres there).
+  json frames = json::array();
+  for (const ReportFrame& f : report.frames) {
+    json placed = json::object();
+    for (const ReportMarker& m : f.markers) {
+      check(m.vertex, m.name);
+      placed[m.name] = {{"vertex", m.vertex},
+                        {"position", point(mesh, m.vertex)},
+                        {"confidence", m.confidence >= 0.0 ? json(m.confidence) : json(nullptr)},
+                        {"fitted", m.fitted.allFinite() ? point(m.fitted) : json(nullptr)}};
+    }
+    frames.push_back({{"label", f.label}, {"markers", placed}});
+  }
   const json data = {{"title", report.title},
                      {"method", report.method},
                      {"mesh", {{"positions", positions}, {"faces", faces}}},
                      {"markers", markers},
-                     {"missing", report.missing}};
+                     {"missing", report.missing},
+                     {"frames", frames},
+                     {"trusted_confidence", kTrustedConfidence}};
   // Inside <script>, "</" could end the element; "<\/" is the same JSON.
   std::string text = data.dump();
   for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3))
