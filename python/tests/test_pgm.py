@@ -4,6 +4,7 @@ solutions, and round trips through the file formats."""
 import itertools
 import math
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -181,17 +182,39 @@ def test_uai_and_fg_round_trips(tmp_path):
 
 
 def test_inference_releases_the_gil():
-    # Two threads solving at once give the answers one thread gives.
+    # While one thread samples for about half a second, the main thread keeps running Python:
+    # with the GIL held it could not run at all until the call returned.
+    rng = np.random.default_rng(7)
+    mrf = pgm.PairwiseMRF([3] * 6)
+    for v in range(6):
+        mrf.add_edge(v, (v + 1) % 6, pgm.TablePotential(rng.normal(size=(3, 3))))
+    options = pgm.GibbsOptions()
+    options.samples = 200000
+    # How often the main thread spins a second on its own, then during the call.
+    spins, start = 0, time.perf_counter()
+    while time.perf_counter() - start < 0.05:
+        spins += 1
+    alone = spins / (time.perf_counter() - start)
+    results = []
+    worker = threading.Thread(target=lambda: results.append(pgm.gibbs(mrf, options=options)))
+    spins, start = 0, time.perf_counter()
+    worker.start()
+    while worker.is_alive():
+        spins += 1
+    during = spins / (time.perf_counter() - start)
+    assert len(results) == 1
+    # Released: about as often as alone (two cores). Held: only around the call's start.
+    assert during > 0.2 * alone, f"{during:.0f} spins/s during the call, {alone:.0f} alone"
+    # And answers do not depend on the thread that asks.
     _, _, g = small_model(np.random.default_rng(7))
     expected = pgm.solve(g).log_z
-    results = []
-    threads = [threading.Thread(target=lambda: results.append(pgm.solve(g).log_z))
-               for _ in range(4)]
+    logs = []
+    threads = [threading.Thread(target=lambda: logs.append(pgm.solve(g).log_z)) for _ in range(4)]
     for t in threads:
         t.start()
     for t in threads:
         t.join()
-    assert results == [expected] * 4
+    assert logs == [expected] * 4
 
 
 INSTANCES = ["spec-example/markov.uai", "merlin/ChestClinic.uai", "merlin/cancer.uai",
