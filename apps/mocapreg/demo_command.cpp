@@ -206,7 +206,7 @@ void print_parts_table(const DemoResults& results) {
 
 int run_demo(const DemoArgs& args) {
   validate(args.request.options);  // before any output
-  if (!args.report.empty() && !report_available()) write_report(args.report, {}, {});  // says why
+  if (!args.report.empty()) require_report(args.report);
   const fs::path root = args.keep.empty() ? temporary_folder() : fs::path(args.keep);
   const bool remove_after = args.keep.empty();
   std::cout << "mocapreg demo: generated bodies with ground truth, method '"

@@ -12,7 +12,7 @@ namespace mocapreg {
 using namespace registration;
 
 int run_priors(const PriorsArgs& a) {
-  if (!a.report.empty() && !report_available()) write_report(a.report, {}, {});  // says why
+  if (!a.report.empty()) require_report(a.report);
   const TriMesh mesh = read_mesh(a.mesh, a.mesh_options);
   const std::vector<int> candidates = vertices_of_groups(mesh, a.mesh_groups);
   PriorProposalOptions options;

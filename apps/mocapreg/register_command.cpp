@@ -34,8 +34,7 @@ std::vector<LabelledPoint> scene_points(const TrialRegistration& out) {
 }  // namespace
 
 int run_register(const RegisterArgs& a) {
-  if (!a.report.empty() && !report_available())
-    write_report(a.report, {}, {});  // says why, before the registration runs
+  if (!a.report.empty()) require_report(a.report);  // before the registration runs
   RegistrationRequest request = a.request;
   if (!a.quiet) request.options.progress = progress_line();
   const TrialRegistration out = register_trial(request);

@@ -53,6 +53,9 @@ void add_frames(Report& report, const std::vector<Registration>& frames,
 
 // Whether this build has the report's page (it needs Node.js and web/node_modules to build).
 bool report_available();
+// Throws pgm::Error naming `path` and saying what to install when the build has no report page:
+// for a tool to say so before it does the work the page is for.
+void require_report(const std::filesystem::path& path);
 
 // Writes the page (to a temporary file, then renamed). Throws pgm::Error naming the file when a
 // marker's vertex is not a vertex of `mesh`, or when the build has no report page.

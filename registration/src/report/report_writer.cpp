@@ -89,12 +89,16 @@ bool report_available() {
   return !detail::report_template().empty();
 }
 
-void write_report(const std::filesystem::path& path, const TriMesh& mesh, const Report& report) {
-  const std::string_view page = detail::report_template();
-  if (page.empty())
+void require_report(const std::filesystem::path& path) {
+  if (!report_available())
     throw pgm::Error(path.string() +
                      ": this build has no HTML report (it needs Node.js and web/node_modules: "
                      "run scripts/install-deps, then build again)");
+}
+
+void write_report(const std::filesystem::path& path, const TriMesh& mesh, const Report& report) {
+  require_report(path);
+  const std::string_view page = detail::report_template();
   const auto check = [&](int vertex, const std::string& name) {
     if (vertex < 0 || vertex >= mesh.num_vertices())
       throw pgm::Error(path.string() + ": marker " + name + " is on vertex " +
