@@ -190,21 +190,30 @@ def test_inference_releases_the_gil():
         mrf.add_edge(v, (v + 1) % 6, pgm.TablePotential(rng.normal(size=(3, 3))))
     options = pgm.GibbsOptions()
     options.samples = 200000
-    # How often the main thread spins a second on its own, then during the call.
-    spins, start = 0, time.perf_counter()
-    while time.perf_counter() - start < 0.05:
-        spins += 1
-    alone = spins / (time.perf_counter() - start)
-    results = []
-    worker = threading.Thread(target=lambda: results.append(pgm.gibbs(mrf, options=options)))
-    spins, start = 0, time.perf_counter()
+    # The main thread notes the time while the worker is in the call. Held, the GIL would leave
+    # one gap in those times as long as the call itself; released, gaps are only the OS
+    # scheduler's (milliseconds, even with OpenMP's threads on both cores). Rates of spinning
+    # are no measure: a loaded CI machine gives the main thread a tenth of its usual speed.
+    results, call = [], {}
+
+    def sample():
+        call["start"] = time.perf_counter()
+        results.append(pgm.gibbs(mrf, options=options))
+        call["end"] = time.perf_counter()
+
+    worker = threading.Thread(target=sample)
+    seen = []
     worker.start()
     while worker.is_alive():
-        spins += 1
-    during = spins / (time.perf_counter() - start)
+        seen.append(time.perf_counter())
+    worker.join()
     assert len(results) == 1
-    # Released: about as often as alone (two cores). Held: only around the call's start.
-    assert during > 0.2 * alone, f"{during:.0f} spins/s during the call, {alone:.0f} alone"
+    inside = [call["start"]] + [t for t in seen if call["start"] < t < call["end"]] + [call["end"]]
+    longest_gap = max(b - a for a, b in zip(inside, inside[1:]))
+    duration = call["end"] - call["start"]
+    assert duration > 0.1, f"the call took {duration:.3f} s, too short to tell"
+    assert longest_gap < 0.5 * duration, (
+        f"the main thread stood still {longest_gap:.3f} s of the call's {duration:.3f} s")
     # And answers do not depend on the thread that asks.
     _, _, g = small_model(np.random.default_rng(7))
     expected = pgm.solve(g).log_z
