@@ -80,6 +80,8 @@ UaiModel parse_model(Tokenizer& in, std::size_t budget_bytes) {
       scope.push_back(model.graph.var(static_cast<int>(v)));
     }
     scope_lines.push_back(in.line());
+    std::vector<int>& listed = model.scopes.emplace_back();
+    for (const Var& v : scope) listed.push_back(v.id);
     scopes.push_back(std::move(scope));
   }
 
@@ -117,24 +119,12 @@ UaiModel parse_model(Tokenizer& in, std::size_t budget_bytes) {
       in.fail(count.line, factor_name(f, m) + " over " + scope_text(scope) + " needs " +
                               std::to_string(states) + " table entries, but its table says " +
                               std::to_string(N));
-    // The file lists the last scope variable fastest; each value goes straight to its place in
-    // the engine's layout, walked by an odometer over the file's order.
-    const auto stride = io_detail::engine_strides(scope);
+    // Each value goes straight to its place in the engine's layout.
     std::vector<double> log_values(states);
-    std::vector<int> digit(scope.size(), 0);
-    std::size_t own = 0;
-    for (std::size_t i = 0; i < states; ++i) {
+    io_detail::for_each_in_uai_order(scope, states, [&](std::size_t i, std::size_t own) {
       log_values[own] = std::log(in.next_value_lazy(
           [&] { return "table entry " + std::to_string(i) + " of " + factor_name(f, m); }));
-      for (std::size_t k = scope.size(); k-- > 0;) {
-        if (++digit[k] < scope[k].card) {
-          own += stride[k];
-          break;
-        }
-        own -= stride[k] * static_cast<std::size_t>(scope[k].card - 1);
-        digit[k] = 0;
-      }
-    }
+    });
     model.graph.add_factor(
         TableFactor(VarSet(std::vector<Var>(scope.begin(), scope.end())), std::move(log_values)));
   }
@@ -155,30 +145,73 @@ UaiModel read_uai_model_from(std::istream& stream, const std::string& name,
   return parse_model(in, budget_bytes);
 }
 
-void write_uai_model(std::ostream& out, const FactorGraph& graph, std::string_view type) {
+namespace {
+
+// The variables of `f` in the order `listed` gives (ascending when empty); checked.
+std::vector<Var> listed_scope(const TableFactor& f, const std::vector<int>* listed, std::size_t k) {
+  std::vector<Var> scope(f.scope().begin(), f.scope().end());
+  if (!listed) return scope;
+  std::vector<int> sorted = *listed;
+  std::sort(sorted.begin(), sorted.end());
+  bool same = sorted.size() == scope.size();
+  for (std::size_t j = 0; same && j < scope.size(); ++j) same = sorted[j] == scope[j].id;
+  if (!same)
+    throw Error("the listed scope of factor " + std::to_string(k) +
+                " is not an order of its variables");
+  std::vector<Var> out;
+  for (int id : *listed)
+    out.push_back(
+        *std::find_if(scope.begin(), scope.end(), [&](const Var& v) { return v.id == id; }));
+  return out;
+}
+
+void write_model(std::ostream& out, const FactorGraph& graph, std::string_view type,
+                 const std::vector<std::vector<int>>& listed) {
   if (type != "MARKOV" && type != "BAYES")
     throw Error("a UAI model is MARKOV or BAYES, not '" + std::string(type) + "'");
+  if (!listed.empty() && listed.size() != graph.num_factors())
+    throw Error("the model lists " + std::to_string(listed.size()) + " scopes for " +
+                std::to_string(graph.num_factors()) + " factors");
+  std::vector<std::vector<Var>> scopes;
+  for (std::size_t f = 0; f < graph.num_factors(); ++f)
+    scopes.push_back(listed_scope(graph.factor(f), listed.empty() ? nullptr : &listed[f], f));
   out << type << '\n' << graph.num_vars() << '\n';
   for (std::size_t v = 0; v < graph.num_vars(); ++v)
     out << (v ? " " : "") << graph.card(static_cast<int>(v));
   out << '\n' << graph.num_factors() << '\n';
-  for (const auto& f : graph.factors()) {
-    out << f.scope().size();
-    for (const Var& v : f.scope()) out << ' ' << v.id;
+  for (const auto& scope : scopes) {
+    out << scope.size();
+    for (const Var& v : scope) out << ' ' << v.id;
     out << '\n';
   }
-  // The engine's own layout (row-major over the sorted scope) is the UAI order for that scope.
-  for (const auto& f : graph.factors()) {
-    out << '\n' << f.size() << '\n';
-    for (std::size_t i = 0; i < f.size(); ++i)
-      out << (i ? " " : "") << io_detail::format_real(std::exp(f[i]));
+  for (std::size_t f = 0; f < graph.num_factors(); ++f) {
+    const TableFactor& factor = graph.factor(f);
+    const auto& scope = scopes[f];
+    out << '\n' << factor.size() << '\n';
+    io_detail::for_each_in_uai_order(scope, factor.size(), [&](std::size_t i, std::size_t own) {
+      out << (i ? " " : "") << io_detail::format_real(std::exp(factor[own]));
+    });
     out << '\n';
   }
+}
+
+}  // namespace
+
+void write_uai_model(std::ostream& out, const FactorGraph& graph, std::string_view type) {
+  write_model(out, graph, type, {});
 }
 
 void write_uai_model(const std::filesystem::path& file, const FactorGraph& graph,
                      std::string_view type) {
   write_file_atomically(file, [&](std::ostream& out) { write_uai_model(out, graph, type); });
+}
+
+void write_uai_model(std::ostream& out, const UaiModel& model) {
+  write_model(out, model.graph, model.type, model.scopes);
+}
+
+void write_uai_model(const std::filesystem::path& file, const UaiModel& model) {
+  write_file_atomically(file, [&](std::ostream& out) { write_uai_model(out, model); });
 }
 
 }  // namespace pgm

@@ -27,6 +27,9 @@ struct UaiModel {
   std::string type;   // "MARKOV" or "BAYES", as the header says (BAYES tables are not assumed
                       // to be normalised)
   FactorGraph graph;  // variables 0..n-1, factors in file order
+  // Each factor's variables in the order the file lists them (the graph's factors hold them
+  // sorted). In a BAYES file the last is the factor's child, the others its parents.
+  std::vector<std::vector<int>> scopes;
 };
 
 // Reads a model. Tokens are separated by any whitespace (line breaks carry no meaning); lines
@@ -46,6 +49,11 @@ UaiModel read_uai_model_from(std::istream& in, const std::string& name,
 void write_uai_model(std::ostream& out, const FactorGraph& graph, std::string_view type = "MARKOV");
 void write_uai_model(const std::filesystem::path& file, const FactorGraph& graph,
                      std::string_view type = "MARKOV");
+// Writes `model` with each scope in the order `model.scopes` lists it (a BAYES child stays
+// last); an empty `scopes` means ascending order. Throws Error when a listed scope is not a
+// permutation of its factor's variables.
+void write_uai_model(std::ostream& out, const UaiModel& model);
+void write_uai_model(const std::filesystem::path& file, const UaiModel& model);
 
 // ---- Evidence files ---------------------------------------------------------------------------
 
