@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "enumerate.hpp"
 #include "infer/log_kernels.hpp"
 #include "infer/table_ops.hpp"
 #include "pgm/error.hpp"
@@ -121,6 +122,31 @@ void expect_close_log(double actual, double expected, const std::string& what) {
   EXPECT_NEAR(actual, expected, 1e-9 * std::max(1.0, std::abs(expected))) << what;
 }
 
+// Each factor's (max-)marginal by enumerating every joint state, normalised.
+std::vector<std::vector<double>> enumerated_factor_beliefs(const Problem& p, Semiring s) {
+  std::vector<std::vector<double>> out;
+  for (const auto& f : p.graph.factors()) out.emplace_back(f.size(), 0.0);
+  test_support::for_each_state(p.graph.cards(), [&](const std::vector<int>& x) {
+    for (const auto& [var, state] : p.evidence.hard())
+      if (x[std::size_t(var)] != state) return;
+    double w = std::exp(map_score(p, x));
+    for (std::size_t f = 0; f < out.size(); ++f) {
+      double& cell = out[f][p.graph.factor(f).index_of([&] {
+        std::vector<int> states;
+        for (const Var& v : p.graph.factor(f).scope()) states.push_back(x[std::size_t(v.id)]);
+        return states;
+      }())];
+      cell = s == Semiring::Sum ? cell + w : std::max(cell, w);
+    }
+  });
+  for (auto& b : out) {
+    double total = 0.0;
+    for (double x : b) total += x;
+    for (double& x : b) x /= total;
+  }
+  return out;
+}
+
 // Compares the junction tree with brute force on one problem, both semirings.
 void expect_matches_brute_force(const Problem& p, const std::string& name) {
   for (Semiring s : {Semiring::Sum, Semiring::Max}) {
@@ -147,6 +173,17 @@ void expect_matches_brute_force(const Problem& p, const std::string& name) {
         // Beliefs are probabilities computed from the same exact sums: 1e-9 absolute.
         EXPECT_NEAR(r.beliefs[v][k], expected.beliefs[v][k], 1e-9)
             << what << " belief of " << v << " state " << k;
+    }
+    EXPECT_TRUE(r.factor_beliefs.empty()) << what;
+    JunctionTreeOptions with_factors;
+    with_factors.factor_beliefs = true;
+    const auto factors = junction_tree(p.graph, p.evidence, s, with_factors).factor_beliefs;
+    const auto expected_factors = enumerated_factor_beliefs(p, s);
+    ASSERT_EQ(factors.size(), p.graph.num_factors()) << what;
+    for (std::size_t f = 0; f < factors.size(); ++f) {
+      ASSERT_EQ(factors[f].size(), expected_factors[f].size()) << what << " factor " << f;
+      for (std::size_t k = 0; k < factors[f].size(); ++k)
+        EXPECT_NEAR(factors[f][k], expected_factors[f][k], 1e-9) << what << " factor " << f;
     }
     if (s == Semiring::Max) {
       ASSERT_EQ(r.map.size(), p.graph.num_vars()) << what;

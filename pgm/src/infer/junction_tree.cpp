@@ -34,6 +34,7 @@ struct ReducedModel {
   std::vector<int> free_cards;  // domain size of each vertex
   std::vector<int> vertex_of;   // model id -> vertex, or -1
   std::vector<const TableFactor*> factors;  // over free variables only, none without variables
+  std::vector<std::ptrdiff_t> source;       // per entry of `factors`: the graph's factor, or -1
   std::deque<TableFactor> owned;            // reduced copies and likelihoods `factors` points to
   double log_constant = 0.0;  // factors left without variables, likelihoods of fixed variables
 };
@@ -62,6 +63,7 @@ ReducedModel reduce_model(const FactorGraph& graph, const Evidence& evidence) {
     for (const Var& v : factor.scope()) touches_fixed |= m.fixed[std::size_t(v.id)] >= 0;
     if (!touches_fixed && !factor.scope().empty()) {
       m.factors.push_back(&factor);
+      m.source.push_back(std::ptrdiff_t(f));
       continue;
     }
     TableFactor reduced = factor;
@@ -74,6 +76,7 @@ ReducedModel reduce_model(const FactorGraph& graph, const Evidence& evidence) {
     }
     m.owned.push_back(std::move(reduced));
     m.factors.push_back(&m.owned.back());
+    m.source.push_back(std::ptrdiff_t(f));
   }
   for (const auto& [var, log_likelihood] : evidence.soft()) {
     const int state = m.fixed[std::size_t(var)];
@@ -83,6 +86,7 @@ ReducedModel reduce_model(const FactorGraph& graph, const Evidence& evidence) {
     }
     m.owned.emplace_back(VarSet{graph.var(var)}, log_likelihood);
     m.factors.push_back(&m.owned.back());
+    m.source.push_back(-1);
   }
   return m;
 }
@@ -220,6 +224,54 @@ std::vector<detail::RankedTable> ranked_factors(const ReducedModel& m, const Cli
   return out;
 }
 
+// Each graph factor's distribution, in its own layout, from the marginals of the reduced
+// factors (over their free variables, in their own layout): a fixed variable is an indicator.
+std::vector<std::vector<double>> factor_beliefs(const FactorGraph& graph, const ReducedModel& m,
+                                                std::vector<std::vector<double>> reduced) {
+  std::vector<std::vector<double>> out(graph.num_factors());
+  std::vector<std::ptrdiff_t> reduced_of(graph.num_factors(), -1);
+  for (std::size_t i = 0; i < m.source.size(); ++i)
+    if (m.source[i] >= 0) reduced_of[std::size_t(m.source[i])] = std::ptrdiff_t(i);
+  for (std::size_t f = 0; f < graph.num_factors(); ++f) {
+    const TableFactor& factor = graph.factor(f);
+    const std::ptrdiff_t r = reduced_of[f];
+    std::vector<double> free;
+    if (r >= 0)
+      free = detail::normalised_exp(reduced[std::size_t(r)]);
+    else
+      free = {1.0};  // every variable fixed (or none at all)
+    // The reduced layout keeps the free variables' order, row-major: walk the full table with
+    // an odometer, last variable fastest, and track the offset into the free table.
+    const auto& scope = factor.scope();
+    std::vector<std::size_t> free_stride(scope.size(), 0);
+    for (std::size_t j = scope.size(), s = 1; j-- > 0;)
+      if (m.fixed[std::size_t(scope[j].id)] < 0) {
+        free_stride[j] = s;
+        s *= std::size_t(scope[j].card);
+      }
+    auto& belief = out[f];
+    belief.assign(factor.size(), 0.0);
+    std::vector<int> digit(scope.size(), 0);
+    for (std::size_t i = 0; i < factor.size(); ++i) {
+      std::size_t offset = 0;
+      bool consistent = true;
+      for (std::size_t j = 0; j < scope.size(); ++j) {
+        const int fixed = m.fixed[std::size_t(scope[j].id)];
+        if (fixed >= 0)
+          consistent &= digit[j] == fixed;
+        else
+          offset += std::size_t(digit[j]) * free_stride[j];
+      }
+      if (consistent) belief[i] = free[offset];
+      for (std::size_t j = scope.size(); j-- > 0;) {
+        if (++digit[j] < scope[j].card) break;
+        digit[j] = 0;
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 JunctionTreePlan plan_junction_tree(const FactorGraph& graph, const Evidence& evidence) {
@@ -238,7 +290,7 @@ InferenceResult junction_tree(const FactorGraph& graph, const Evidence& evidence
   detail::TreePropagation propagation(tree, semiring, factors);
   const double log_z = m.log_constant + propagation.collect();
   if (!(log_z > kNegInf)) detail::throw_zero_probability(evidence);
-  const auto marginals = propagation.distribute();
+  auto marginals = propagation.distribute(options.factor_beliefs);
 
   InferenceResult r;
   r.semiring = semiring;
@@ -259,6 +311,8 @@ InferenceResult junction_tree(const FactorGraph& graph, const Evidence& evidence
     r.beliefs[v] = detail::normalised_exp(marginals.log_beliefs[k]);
     if (semiring == Semiring::Max) r.map[v] = marginals.map[k];
   }
+  if (options.factor_beliefs)
+    r.factor_beliefs = factor_beliefs(graph, m, std::move(marginals.factor_log_beliefs));
   r.kernels["junction_tree_message"] = 2 * (tree.cliques.size() - [&] {
                                          std::size_t roots = 0;
                                          for (const auto& c : tree.cliques) roots += c.parent < 0;

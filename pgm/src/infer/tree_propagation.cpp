@@ -142,12 +142,17 @@ TreePropagation::TreePropagation(const CliqueTree& tree, Semiring semiring,
     : t_(tree),
       semiring_(semiring),
       homed_(tree.cliques.size()),
+      homed_index_(tree.cliques.size()),
+      num_factors_(factors.size()),
       separator_states_(tree.cliques.size()),
       up_(tree.cliques.size()) {
   for (std::size_t c = 0; c < tree.cliques.size(); ++c)
     separator_states_[c] = states_of(tree, separator_vars(c));
-  for (const RankedTable& f : factors)
-    homed_[std::size_t(t_.home[std::size_t(f.vars.front())])].push_back(f);
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    const auto c = std::size_t(t_.home[std::size_t(factors[i].vars.front())]);
+    homed_[c].push_back(factors[i]);
+    homed_index_[c].push_back(i);
+  }
 }
 
 std::span<const int> TreePropagation::separator_vars(std::size_t c) const {
@@ -186,10 +191,11 @@ double TreePropagation::collect() {
   return total;
 }
 
-TreePropagation::Marginals TreePropagation::distribute() {
+TreePropagation::Marginals TreePropagation::distribute(bool factor_beliefs) {
   const std::size_t n = t_.vertex.size(), cliques = t_.cliques.size();
   Marginals out;
   out.log_beliefs.resize(n);
+  if (factor_beliefs) out.factor_log_beliefs.resize(num_factors_);
   if (semiring_ == Semiring::Max) out.map.assign(n, 0);
 
   // The smallest table holding each variable: its clique, or the separator with the parent.
@@ -276,6 +282,22 @@ TreePropagation::Marginals TreePropagation::distribute() {
       down[c] = Table();
     }
     read(buffer_, cl.vars, from_clique[c]);
+    // A factor's marginal, in its own layout: each of its variables steps by its own stride.
+    if (factor_beliefs)
+      for (std::size_t k = 0; k < homed_[c].size(); ++k) {
+        const RankedTable& f = homed_[c][k];
+        std::vector<std::size_t> stride(cl.vars.size(), 0);
+        std::size_t size = 1;
+        for (std::size_t j = 0; j < f.vars.size(); ++j) {
+          const auto d = std::size_t(std::lower_bound(cl.vars.begin(), cl.vars.end(), f.vars[j]) -
+                                     cl.vars.begin());
+          stride[d] = f.stride[j];
+          size += f.stride[j] * std::size_t(t_.card[std::size_t(f.vars[j])] - 1);
+        }
+        auto& belief = out.factor_log_beliefs[homed_index_[c][k]];
+        belief.resize(size);
+        marginalise(buffer_, extent, stride, semiring_, belief);
+      }
     if (cl.children.empty()) continue;
     std::vector<std::span<const int>> targets;
     std::vector<std::span<double>> outs;

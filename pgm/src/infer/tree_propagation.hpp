@@ -54,9 +54,12 @@ class TreePropagation {
     // its parent chose, which is what the parent's message assumed, so ties cannot make the
     // choices disagree.
     std::vector<int> map;
+    // With distribute(true): the log (max-)marginal of each factor given at construction, over
+    // its variables in its own layout (`stride`); unnormalised. Empty otherwise.
+    std::vector<std::vector<double>> factor_log_beliefs;
   };
   // Roots to leaves, after collect.
-  Marginals distribute();
+  Marginals distribute(bool factor_beliefs = false);
 
  private:
   // The clique's table from its factors and its children's messages, in `buffer_`.
@@ -65,10 +68,12 @@ class TreePropagation {
 
   const CliqueTree& t_;
   Semiring semiring_;
-  std::vector<std::vector<RankedTable>> homed_;  // factors per clique
-  std::vector<std::size_t> separator_states_;    // per clique
-  std::vector<Table> up_;                        // per clique: its message to its parent
-  Table buffer_;                                 // the clique table being worked on
+  std::vector<std::vector<RankedTable>> homed_;        // factors per clique
+  std::vector<std::vector<std::size_t>> homed_index_;  // their indices among the factors
+  std::size_t num_factors_;
+  std::vector<std::size_t> separator_states_;  // per clique
+  std::vector<Table> up_;                      // per clique: its message to its parent
+  Table buffer_;                               // the clique table being worked on
 };
 
 }  // namespace pgm::detail

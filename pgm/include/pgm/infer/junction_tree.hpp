@@ -26,6 +26,9 @@ struct JunctionTreeOptions {
   // All clique tables together. (The propagation holds one clique table at a time plus the
   // separator messages, so its actual peak is usually far below this total.)
   std::size_t max_total_bytes = std::size_t{8} << 30;
+  // Also the distribution of every factor's variables (InferenceResult::factor_beliefs), read off
+  // the calibrated clique that holds the factor: what EM's expected counts need.
+  bool factor_beliefs = false;
 };
 
 // Facts about the clique tree the algorithm would build, without building the tables.

@@ -18,6 +18,10 @@ struct InferenceResult {
   // One distribution per variable, each summing to 1: marginals under Sum, max-marginals under Max.
   // Evidence variables are a 0/1 indicator of their observed state.
   std::vector<std::vector<double>> beliefs;
+  // Junction tree with JunctionTreeOptions::factor_beliefs: per factor of the graph, the
+  // (max-)marginal of its variables in the factor's own layout, summing to 1 (evidence variables
+  // at their observed states). Empty otherwise.
+  std::vector<std::vector<double>> factor_beliefs;
   // Max only: a full assignment (evidence variables at their observed states).
   std::vector<int> map;
   // Sum: ln Z, the log of the sum over assignments consistent with the evidence of the product of
