@@ -22,6 +22,7 @@
 #include "pgm/evidence.hpp"
 #include "pgm/infer/solve.hpp"
 #include "pgm/io/libdai_fg.hpp"
+#include "pgm/io/samples_csv.hpp"
 #include "pgm/io/uai.hpp"
 #include "registration/markers.hpp"
 #include "registration/mesh.hpp"
@@ -221,6 +222,10 @@ void write_model_seeds(const fs::path& out) {
     put(out / "fuzz_libdai_fg", name + ".fg",
         written([&](std::ostream& s) { pgm::write_libdai_fg(s, graph); }));
   }
+  // A Bayesian network, each child listed last (not in id order).
+  put(out / "fuzz_uai_model", "sprinkler-bayes.uai",
+      "BAYES\n4\n2 2 2 2\n4\n1 1\n2 1 2\n2 1 3\n3 2 3 0\n\n2\n0.5 0.5\n4\n0.5 0.5 0.9 0.1\n4\n"
+      "0.8 0.2 0.2 0.8\n8\n1 0 0.1 0.9 0.1 0.9 0.01 0.99\n");
   const pgm::FactorGraph graph = small_model(false);
   pgm::Evidence evidence;
   evidence.observe(1, 2);
@@ -230,6 +235,10 @@ void write_model_seeds(const fs::path& out) {
   put(out / "fuzz_uai_evidence", "2006.evid", "2\n1 2 3 4\n");
   put(out / "fuzz_uai_evidence", "2010.evid", "2\n1 0 1\n2 1 2 3 4\n");
   put(out / "fuzz_uai_evidence", "empty.evid", "0\n");
+  put(out / "fuzz_samples_csv", "samples.csv", written([&](std::ostream& s) {
+        pgm::write_samples_csv(s, {{0, 1, 2, 3}, {{1, 2, 0, 4}, {0, -1, 1, -1}, {-1, -1, -1, 3}}});
+      }));
+  put(out / "fuzz_samples_csv", "columns.csv", "3, 1\r\n4,\r\n\r\n,2\n");
 
   const auto sum = pgm::solve(graph, evidence, pgm::Semiring::Sum);
   const auto max = pgm::solve(graph, evidence, pgm::Semiring::Max);

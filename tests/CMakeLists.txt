@@ -40,12 +40,14 @@ file(GLOB CLI_TEST_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.s
 if(PGMREG_BUILD_APPS)
   foreach(script ${CLI_TEST_SCRIPTS})
     get_filename_component(name ${script} NAME_WE)
-    # mocapreg_*.sh test mocapreg, the others pgm-infer.
+    # mocapreg_*.sh test mocapreg, pgm_learn.sh pgm-learn and pgm-sample, the others pgm-infer.
     if(name MATCHES "^mocapreg")
       if(NOT TARGET mocapreg)
         continue()
       endif()
       set(cli_dir $<TARGET_FILE_DIR:mocapreg>)
+    elseif(name STREQUAL "pgm_learn")
+      set(cli_dir $<TARGET_FILE_DIR:pgm-learn>)
     else()
       set(cli_dir $<TARGET_FILE_DIR:pgm-infer>)
     endif()

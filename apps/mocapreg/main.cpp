@@ -7,6 +7,7 @@
 #include <iostream>
 #include <new>
 
+#include "../common/cli_main.hpp"
 #include "batch_command.hpp"
 #include "demo_command.hpp"
 #include "evaluate_command.hpp"
@@ -206,23 +207,6 @@ CLI::App* add_report_command(CLI::App& app, mocapreg::ReportArgs& rep) {
   return c;
 }
 
-// Runs `command`, turning what it throws into a message and an exit code.
-template <class F>
-int reporting_errors(F&& command) {
-  try {
-    return command();
-  } catch (const pgm::Error& err) {
-    std::cerr << "mocapreg: " << err.what() << "\n";
-    return 2;
-  } catch (const std::bad_alloc&) {
-    std::cerr << "mocapreg: out of memory (an input asks for more than this machine has)\n";
-    return 2;
-  } catch (const std::exception& err) {
-    std::cerr << "mocapreg: internal error: " << err.what() << "\n";
-    return 1;
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -250,14 +234,8 @@ int main(int argc, char** argv) {
   i->add_option("file", info_file, "the file")->required();
   i->add_option("--asf", info_asf, "the skeleton an AMC file needs");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& err) {
-    const int code = app.exit(err);
-    return code == 0 ? 0 : 2;
-  }
-  if (threads > 0) omp_set_num_threads(threads);
-  return reporting_errors([&] {
+  return cli_main::parse_and_run(app, "mocapreg", argc, argv, [&] {
+    if (threads > 0) omp_set_num_threads(threads);
     if (*r) return mocapreg::run_register(reg);
     if (*d) return mocapreg::run_demo(demo);
     if (*e) return mocapreg::run_evaluate(eval);

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "../common/cli_main.hpp"
 #include "pgm/error.hpp"
 #include "pgm/infer/solve.hpp"
 #include "pgm/io/atomic_file.hpp"
@@ -191,19 +192,5 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--kernel", o.kernel, "message kernel: auto, reference, dense_table, ...")
       ->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-  try {
-    return run(o);
-  } catch (const pgm::Error& e) {
-    std::cerr << "pgm-infer: error: " << e.what() << '\n';
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "pgm-infer: internal error: " << e.what() << '\n';
-    return 1;
-  }
+  return cli_main::parse_and_run(app, "pgm-infer", argc, argv, [&] { return run(o); });
 }

@@ -1,0 +1,5 @@
+add_executable(pgm-learn learn_main.cpp)
+target_link_libraries(pgm-learn PRIVATE pgm CLI11::CLI11 nlohmann_json::nlohmann_json pgmreg_warnings)
+add_executable(pgm-sample sample_main.cpp)
+target_link_libraries(pgm-sample PRIVATE pgm CLI11::CLI11 pgmreg_warnings)
+install(TARGETS pgm-learn pgm-sample RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
