@@ -16,7 +16,8 @@ endif()
 set_target_properties(pgm registration PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # NO_EXTRAS: no link-time optimisation (its serial-LTRANS warning) and no stripping.
-pybind11_add_module(_pgmreg NO_EXTRAS src/module.cpp src/pgm_module.cpp src/registration_module.cpp)
+pybind11_add_module(_pgmreg NO_EXTRAS src/module.cpp src/pgm_module.cpp src/learn_module.cpp
+                    src/registration_module.cpp)
 target_link_libraries(_pgmreg PRIVATE pgm registration pgmreg_warnings)
 # The bindings are thin wrappers, and pybind11 at -O3 takes minutes of CI to compile.
 target_compile_options(_pgmreg PRIVATE -O1)
@@ -44,6 +45,9 @@ if(PGMREG_BUILD_TESTS)
     set(pgmreg_pytest_env "PYTHONPATH=${PGMREG_PYTHON_DIR}")
     if(TARGET mocapreg)  # one test compares with the tool's answer
       list(APPEND pgmreg_pytest_env "PGMREG_MOCAPREG=$<TARGET_FILE:mocapreg>")
+    endif()
+    if(TARGET pgm-learn)
+      list(APPEND pgmreg_pytest_env "PGMREG_PGM_LEARN=$<TARGET_FILE:pgm-learn>")
     endif()
     set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${pgmreg_pytest_env}"
                                                   LABELS "unit;python")

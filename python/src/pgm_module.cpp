@@ -337,6 +337,12 @@ void bind_pgm(py::module_& m) {
                                std::copy(r.map.begin(), r.map.end(), out.mutable_data());
                                return out;
                              })
+      .def_property_readonly("factor_beliefs",
+                             [](const pgm::InferenceResult& r) {
+                               py::list out;
+                               for (const auto& b : r.factor_beliefs) out.append(to_array(b));
+                               return out;
+                             })
       .def_readonly("log_z", &pgm::InferenceResult::log_z)
       .def_readonly("bound", &pgm::InferenceResult::bound)
       .def_readonly("r_hat", &pgm::InferenceResult::r_hat)
@@ -383,7 +389,8 @@ void bind_pgm(py::module_& m) {
   py::class_<pgm::JunctionTreeOptions>(m, "JunctionTreeOptions")
       .def(py::init<>())
       .def_readwrite("max_clique_bytes", &pgm::JunctionTreeOptions::max_clique_bytes)
-      .def_readwrite("max_total_bytes", &pgm::JunctionTreeOptions::max_total_bytes);
+      .def_readwrite("max_total_bytes", &pgm::JunctionTreeOptions::max_total_bytes)
+      .def_readwrite("factor_beliefs", &pgm::JunctionTreeOptions::factor_beliefs);
   py::class_<pgm::BruteForceOptions>(m, "BruteForceOptions")
       .def(py::init<>())
       .def_readwrite("max_states", &pgm::BruteForceOptions::max_states);

@@ -16,9 +16,18 @@ def shared_data():
     return SHARED
 
 
+def _tool(variable, name):
+    path = os.environ.get(variable)
+    if not path or not os.path.exists(path):
+        pytest.skip(f"the {name} tool is not built ({variable} unset)")
+    return path
+
+
 @pytest.fixture
 def mocapreg_cli():
-    path = os.environ.get("PGMREG_MOCAPREG")
-    if not path or not os.path.exists(path):
-        pytest.skip("the mocapreg tool is not built (PGMREG_MOCAPREG unset)")
-    return path
+    return _tool("PGMREG_MOCAPREG", "mocapreg")
+
+
+@pytest.fixture
+def pgm_learn_cli():
+    return _tool("PGMREG_PGM_LEARN", "pgm-learn")
