@@ -6,7 +6,10 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <fstream>
+#include <map>
 
 #include "base_body.hpp"
 #include "pgm/error.hpp"
@@ -169,4 +172,130 @@ TEST(MeshPriors, WhatIsNoStandingBodyIsAClearError) {
   EXPECT_NE(error_of(demo_body().mesh, same).find("same axis"), std::string::npos);
   EXPECT_THROW(signed_axis_from_string("+W"), pgm::Error);
   EXPECT_THROW(signed_axis_from_string("YY"), pgm::Error);
+}
+
+namespace {
+
+// base.obj's body alone, as a mesh of its own without groups (other vertex ids than base.obj's:
+// `kept[i]` is base.obj's id of vertex i).
+TriMesh body_only(const TriMesh& mesh, const std::vector<int>& body, std::vector<int>& kept) {
+  std::vector<int> index(std::size_t(mesh.num_vertices()), -1);
+  kept = body;
+  for (std::size_t i = 0; i < body.size(); ++i) index[std::size_t(body[i])] = int(i);
+  TriMesh out;
+  out.V.resize(Eigen::Index(body.size()), 3);
+  for (std::size_t i = 0; i < body.size(); ++i) out.V.row(Eigen::Index(i)) = mesh.V.row(body[i]);
+  std::vector<Eigen::Vector3i> faces;
+  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+    Eigen::Vector3i t;
+    for (int c = 0; c < 3; ++c) t[c] = index[std::size_t(mesh.F(f, c))];
+    if (t.minCoeff() >= 0) faces.push_back(t);
+  }
+  out.F.resize(Eigen::Index(faces.size()), 3);
+  for (std::size_t f = 0; f < faces.size(); ++f) out.F.row(Eigen::Index(f)) = faces[f].transpose();
+  return out;
+}
+
+// Every triangle split in four at its edge midpoints (one new vertex per edge).
+TriMesh subdivided(const TriMesh& m) {
+  std::map<std::pair<int, int>, int> midpoint;
+  std::vector<Eigen::Vector3d> V;
+  for (Eigen::Index v = 0; v < m.num_vertices(); ++v) V.push_back(m.V.row(v).transpose());
+  auto mid = [&](int a, int b) {
+    const auto key = std::minmax(a, b);
+    const auto [it, fresh] = midpoint.try_emplace(key, int(V.size()));
+    if (fresh) V.push_back(0.5 * (V[std::size_t(a)] + V[std::size_t(b)]));
+    return it->second;
+  };
+  std::vector<Eigen::Vector3i> F;
+  for (Eigen::Index f = 0; f < m.num_faces(); ++f) {
+    const int a = m.F(f, 0), b = m.F(f, 1), c = m.F(f, 2);
+    const int ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+    F.insert(F.end(), {{a, ab, ca}, {ab, b, bc}, {ca, bc, c}, {ab, bc, ca}});
+  }
+  TriMesh out;
+  out.V.resize(Eigen::Index(V.size()), 3);
+  for (std::size_t v = 0; v < V.size(); ++v) out.V.row(Eigen::Index(v)) = V[v].transpose();
+  out.F.resize(Eigen::Index(F.size()), 3);
+  for (std::size_t f = 0; f < F.size(); ++f) out.F.row(Eigen::Index(f)) = F[f].transpose();
+  return out;
+}
+
+// Vertex clustering on a grid of `cell` metres: each cell's vertices become their mean, faces
+// that collapse are dropped (a crude decimation, as a scanner's or a game engine's LOD may be).
+TriMesh decimated(const TriMesh& m, double cell) {
+  std::map<std::array<long, 3>, int> cluster_of_cell;
+  std::vector<int> cluster(std::size_t(m.num_vertices()));
+  std::vector<Eigen::Vector3d> sum;
+  std::vector<int> count;
+  for (Eigen::Index v = 0; v < m.num_vertices(); ++v) {
+    std::array<long, 3> key;
+    for (int d = 0; d < 3; ++d) key[std::size_t(d)] = long(std::floor(m.V(v, d) / cell));
+    const auto [it, fresh] = cluster_of_cell.try_emplace(key, int(sum.size()));
+    if (fresh) {
+      sum.emplace_back(Eigen::Vector3d::Zero());
+      count.push_back(0);
+    }
+    cluster[std::size_t(v)] = it->second;
+    sum[std::size_t(it->second)] += m.V.row(v).transpose();
+    ++count[std::size_t(it->second)];
+  }
+  TriMesh out;
+  out.V.resize(Eigen::Index(sum.size()), 3);
+  for (std::size_t c = 0; c < sum.size(); ++c)
+    out.V.row(Eigen::Index(c)) = (sum[c] / count[c]).transpose();
+  std::vector<Eigen::Vector3i> F;
+  for (Eigen::Index f = 0; f < m.num_faces(); ++f) {
+    const Eigen::Vector3i t(cluster[std::size_t(m.F(f, 0))], cluster[std::size_t(m.F(f, 1))],
+                            cluster[std::size_t(m.F(f, 2))]);
+    if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) F.push_back(t);
+  }
+  out.F.resize(Eigen::Index(F.size()), 3);
+  for (std::size_t f = 0; f < F.size(); ++f) out.F.row(Eigen::Index(f)) = F[f].transpose();
+  return out;
+}
+
+// Each proposed prior's distance to its landmark's position on base.obj.
+std::map<std::string, double> distances_to(const TriMesh& mesh, const PriorProposal& p) {
+  std::map<std::string, double> d;
+  for (const auto& [name, v] : base().landmark_vertices())
+    if (const auto it = p.priors.find(name); it != p.priors.end())
+      d[name] = (mesh.V.row(it->second) - base().mesh.V.row(v)).norm();
+  return d;
+}
+
+}  // namespace
+
+// The same body with other vertex ids: alone without groups, subdivided, decimated, and in
+// millimetres through the reader's unit detection. The priors follow the surface, not the ids.
+TEST(MeshPriors, OtherVertexIdsResolutionsAndUnits) {
+  SKIP_WITHOUT_DATA(kRig);
+  std::vector<int> kept;
+  const TriMesh alone = body_only(base().mesh, base().body, kept);
+  const PriorProposal p = propose_priors(alone, {});
+  // Alone, the proposal is base.obj's own, vertex for vertex.
+  const PriorProposal on_base = propose_priors(base().mesh, base().body);
+  for (const auto& [name, v] : p.priors)
+    EXPECT_EQ(kept[std::size_t(v)], on_base.priors.at(name)) << name;
+  const TriMesh finer = subdivided(alone);
+  expect_near_landmarks("subdivided", distances_to(finer, propose_priors(finer, {})));
+  const TriMesh coarser = decimated(alone, 0.03);
+  ASSERT_LT(coarser.num_vertices(), alone.num_vertices() / 2);
+  expect_near_landmarks("decimated", distances_to(coarser, propose_priors(coarser, {})));
+
+  const auto dir = test_support::temp_dir("priors-mm");
+  {
+    std::ofstream obj(dir / "body_mm.obj");
+    for (Eigen::Index v = 0; v < alone.num_vertices(); ++v)
+      obj << "v " << 1000 * alone.V(v, 0) << ' ' << 1000 * alone.V(v, 1) << ' '
+          << 1000 * alone.V(v, 2) << '\n';
+    for (Eigen::Index f = 0; f < alone.num_faces(); ++f)
+      obj << "f " << alone.F(f, 0) + 1 << ' ' << alone.F(f, 1) + 1 << ' ' << alone.F(f, 2) + 1
+          << '\n';
+  }
+  const TriMesh mm = read_mesh(dir / "body_mm.obj");
+  EXPECT_EQ(mm.file_unit, LengthUnit::Millimetre);
+  const PriorProposal in_mm = propose_priors(mm, {});
+  EXPECT_EQ(in_mm.priors, p.priors);
+  std::filesystem::remove_all(dir);
 }
