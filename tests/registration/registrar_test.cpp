@@ -170,6 +170,28 @@ TEST(Registrar, RestPoseWithRoughPriorsIsSane) {
   EXPECT_LT(s.median_mm, 30.0);
 }
 
+TEST(Registrar, RefusesASubjectOfImplausibleSize) {
+  // Markers three times (and a third of) the mesh's size: a wrong length unit, not a person. All
+  // three methods start from the paper's first step, which checks the scale.
+  const auto& b = body();
+  const Registrar reg(b.mesh, all_vertices(b.mesh), MarkerSet::cmu41(), true_priors(b));
+  for (double factor : {3.0, 1.0 / 3.0}) {
+    MarkerFrame f = exact_frame(b);
+    f.positions *= factor;
+    try {
+      reg.run(f);
+      ADD_FAILURE() << "registered markers " << factor << " times the mesh's size";
+    } catch (const pgm::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("times the mesh's size"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("--mesh-units"), std::string::npos) << e.what();
+    }
+  }
+  // Within half to twice: registered (a child on an adult's mesh).
+  MarkerFrame f = exact_frame(b);
+  f.positions *= 0.6;
+  EXPECT_NEAR(reg.run(f).scale, 1 / 0.6, 1e-9);
+}
+
 TEST(Registrar, RejectsBadPriorsAndFrames) {
   const auto& b = body();
   const auto cand = all_vertices(b.mesh);

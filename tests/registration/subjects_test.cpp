@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "base_body.hpp"
+#include "pgm/error.hpp"
 #include "registration/evaluate.hpp"
 #include "registration/subjects.hpp"
 #include "test_support.hpp"
@@ -196,7 +197,7 @@ TEST(BodyFit, PlacesARealTrialNearItsLandmarks) {
 // Bad subjects: one three times the mesh's size is registered all the same (the scale comes from
 // the priors), and one with most markers missing places what it can without trusting a wrong
 // answer.
-TEST(BodyFit, CopesWithAGiantAndWithFewMarkers) {
+TEST(BodyFit, RefusesAGiantCopesWithATallSubjectAndFewMarkers) {
   SKIP_WITHOUT_DATA(kRig);
   const BaseBody& b = base();
   MarkerPlacement placement;
@@ -210,10 +211,22 @@ TEST(BodyFit, CopesWithAGiantAndWithFewMarkers) {
       e.push_back(1000.0 * (b.mesh.V.row(m.vertex) - b.mesh.V.row(f.truth.at(m.name))).norm());
     return e;
   };
+  // A subject three times the mesh's height is a wrong length unit, not a person: on a real
+  // trial (07_01 on base.obj a third of its size) the fit trusted 11 markers, 34 of 41 on other
+  // vertices than at the right size. Refused, with the unit named.
   MarkerFrame giant = f.frame;
   giant.positions *= 3.0;
-  const Registration r = reg.run(giant);
-  EXPECT_NEAR(r.scale, 1.0 / 3.0, 0.03);
+  try {
+    reg.run(giant);
+    ADD_FAILURE() << "registered a subject 3 times the mesh's size";
+  } catch (const pgm::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("times the mesh's size"), std::string::npos) << e.what();
+  }
+  // Taller by a half is a person: registered.
+  MarkerFrame tall = f.frame;
+  tall.positions *= 1.5;
+  const Registration r = reg.run(tall);
+  EXPECT_NEAR(r.scale, 1.0 / 1.5, 0.03);
   EXPECT_LE(median(errors(r)), 20.0);
 
   MarkerFrame few = f.frame;  // the priors' markers and six more

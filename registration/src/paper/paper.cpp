@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "mrf/map_solver.hpp"
 #include "paper/frame_state.hpp"
@@ -162,7 +163,21 @@ double PaperRun::first_step_scale(const std::vector<int>& first) const {
     }
   if (!(marker_sum > 0.0) || !(mesh_sum > 0.0))
     throw pgm::Error("the prior markers all sit at one point; cannot scale");
-  return mesh_sum / marker_sum;
+  // A person is between about half and twice the height of a human mesh (a child on an adult's
+  // mesh, or the reverse). Beyond that a length unit is wrong, or the priors are, and every
+  // placement would be a confident guess at the wrong size.
+  const double scale = mesh_sum / marker_sum;
+  if (!(scale >= 0.5 && scale <= 2.0)) {
+    std::ostringstream what;
+    what.precision(3);
+    what << "the subject is " << 1.0 / scale << " times the mesh's size: about "
+         << surface_.height() / scale << " m tall on a " << surface_.height()
+         << " m mesh (from the step-1 markers against their priors); a subject half to twice "
+            "the mesh's height is expected: check the mesh's length unit (--mesh-units), the "
+            "trial's, and the priors";
+    throw pgm::Error(what.str());
+  }
+  return scale;
 }
 
 // The tree over the first n nodes: Prim from CLAV over marker body-tree distances, continued
