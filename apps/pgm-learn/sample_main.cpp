@@ -3,6 +3,7 @@
 // internal error.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
@@ -11,6 +12,7 @@
 
 #include "../common/cli_main.hpp"
 #include "pgm/error.hpp"
+#include "pgm/io/atomic_file.hpp"
 #include "pgm/io/samples_csv.hpp"
 #include "pgm/io/uai.hpp"
 #include "pgm/learn/bayes_net.hpp"
@@ -33,22 +35,28 @@ int run(const Options& o) {
       throw pgm::ModelError(o.model + ": " + e.what());
     }
   }();
-  pgm::Samples s;
-  for (std::size_t v = 0; v < net.num_vars(); ++v) s.columns.push_back(int(v));
-  s.rows = pgm::forward_sample(net, o.count, o.seed);
-  if (o.missing > 0.0) {
-    // Missing completely at random, from a stream of its own so that the states stay those of
-    // the same seed without --missing.
-    std::mt19937_64 rng(o.seed ^ 0x5DEECE66Dull);
-    std::bernoulli_distribution hidden(o.missing);
-    for (auto& row : s.rows)
-      for (int& x : row)
-        if (hidden(rng)) x = -1;
-  }
+  // Drawn and written in blocks, so that memory stays small however many samples are asked for.
+  constexpr std::size_t kBlock = 1 << 16;
+  pgm::Samples block;
+  for (std::size_t v = 0; v < net.num_vars(); ++v) block.columns.push_back(int(v));
+  // Missing completely at random, from a stream of its own so that the states stay those of
+  // the same seed without --missing.
+  std::mt19937_64 rng(o.seed ^ 0x5DEECE66Dull);
+  std::bernoulli_distribution hidden(o.missing);
+  const auto write = [&](std::ostream& out) {
+    for (std::size_t first = 0; first == 0 || first < o.count; first += kBlock) {
+      block.rows = pgm::forward_sample(net, std::min(kBlock, o.count - first), o.seed, first);
+      if (o.missing > 0.0)
+        for (auto& row : block.rows)
+          for (int& x : row)
+            if (hidden(rng)) x = -1;
+      pgm::write_samples_csv(out, block, first == 0);
+    }
+  };
   if (o.output.empty() || o.output == "-")
-    pgm::write_samples_csv(std::cout, s);
+    write(std::cout);
   else
-    pgm::write_samples_csv(std::filesystem::path(o.output), s);
+    pgm::write_file_atomically(o.output, write);
   return 0;
 }
 

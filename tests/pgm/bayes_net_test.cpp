@@ -138,9 +138,11 @@ TEST(ForwardSampling, DependsOnTheSeedOnlyNotOnThreads) {
   omp_set_num_threads(threads);
   EXPECT_EQ(one, two);
   EXPECT_NE(one, forward_sample(net, 5000, 4));
-  // The first samples do not change when more are asked for.
+  // The first samples do not change when more are asked for, and blocks join up.
   const auto more = forward_sample(net, 6000, 3);
   EXPECT_TRUE(std::equal(one.begin(), one.end(), more.begin()));
+  const auto tail = forward_sample(net, 1000, 3, 5000);
+  EXPECT_TRUE(std::equal(tail.begin(), tail.end(), more.begin() + 5000));
 }
 
 TEST(SamplesCsv, RoundTripsWithMissingCells) {

@@ -98,10 +98,12 @@ Samples read_samples_csv_from(std::istream& in, const std::string& name,
   return parse(io_detail::read_text(in, name), name, cards);
 }
 
-void write_samples_csv(std::ostream& out, const Samples& samples) {
-  for (std::size_t c = 0; c < samples.columns.size(); ++c)
-    out << (c ? "," : "") << samples.columns[c];
-  out << '\n';
+void write_samples_csv(std::ostream& out, const Samples& samples, bool header) {
+  if (header) {
+    for (std::size_t c = 0; c < samples.columns.size(); ++c)
+      out << (c ? "," : "") << samples.columns[c];
+    out << '\n';
+  }
   for (const auto& row : samples.rows) {
     if (row.size() != samples.columns.size())
       throw Error("a sample with " + std::to_string(row.size()) + " states for " +

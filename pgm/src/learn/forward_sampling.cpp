@@ -25,7 +25,7 @@ struct SplitMix64 {
 }  // namespace
 
 std::vector<std::vector<int>> forward_sample(const BayesNet& net, std::size_t count,
-                                             std::uint64_t seed) {
+                                             std::uint64_t seed, std::size_t first) {
   const FactorGraph& g = net.graph();
   std::vector<detail::CptLayout> layouts;
   std::vector<std::vector<double>> probabilities;
@@ -37,7 +37,7 @@ std::vector<std::vector<int>> forward_sample(const BayesNet& net, std::size_t co
   std::vector<std::vector<int>> samples(count, std::vector<int>(g.num_vars(), 0));
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < count; ++i) {
-    SplitMix64 rng{seed * 0xD1B54A32D192ED03ull + i};
+    SplitMix64 rng{seed * 0xD1B54A32D192ED03ull + first + i};
     rng.next();  // decorrelate neighbouring streams
     auto& x = samples[i];
     for (int v : net.topological_order()) {

@@ -31,8 +31,9 @@ Samples read_samples_csv(const std::filesystem::path& file, const std::vector<in
 Samples read_samples_csv_from(std::istream& in, const std::string& name,
                               const std::vector<int>& cards);
 
-// Writes `samples` (missing values as empty cells); the path version writes atomically.
-void write_samples_csv(std::ostream& out, const Samples& samples);
+// Writes `samples` (missing values as empty cells), without the header line when `header` is
+// false (to append rows in blocks); the path version writes atomically.
+void write_samples_csv(std::ostream& out, const Samples& samples, bool header = true);
 void write_samples_csv(const std::filesystem::path& file, const Samples& samples);
 
 }  // namespace pgm

@@ -48,10 +48,11 @@ class BayesNet {
   std::vector<int> order_;
 };
 
-// `count` joint samples, one state per variable each, drawn exactly from the network (each
-// variable from its table given its parents' drawn states). Sample i depends only on `seed` and
-// i, so the answer is the same whatever the number of threads.
+// Joint samples first, ..., first + count - 1, one state per variable each, drawn exactly from
+// the network (each variable from its table given its parents' drawn states). Sample i depends
+// only on `seed` and i, so the answer is the same whatever the number of threads, and a long
+// run can be drawn in blocks.
 std::vector<std::vector<int>> forward_sample(const BayesNet& net, std::size_t count,
-                                             std::uint64_t seed);
+                                             std::uint64_t seed, std::size_t first = 0);
 
 }  // namespace pgm
