@@ -215,7 +215,7 @@ TEST(Em, BadDataAndImpossibleSamplesAreClearErrors) {
   };
   expect_evidence_error({{0, 7}, {{0, 0}}}, net, 1.0, "column for variable 7");
   expect_evidence_error({{0, 0}, {{0, 0}}}, net, 1.0, "two columns for variable 0");
-  expect_evidence_error({{0}, {{0}, {5}}}, net, 1.0, "sample 1 gives variable 0 the state 5");
+  expect_evidence_error({{0}, {{0}, {5}}}, net, 1.0, "sample 1 (from 0) gives variable 0 the state 5");
   // A start that gives a sample probability zero has no expected counts to take.
   std::vector<TableFactor> tables(net.graph().factors().begin(), net.graph().factors().end());
   const std::size_t f = net.cpt_of(0);
@@ -226,7 +226,7 @@ TEST(Em, BadDataAndImpossibleSamplesAreClearErrors) {
   Samples data{{0}, {{0}, {1}}};
   {
     for (double alpha : {0.0, 1.0})
-      expect_evidence_error(data, zero, alpha, "sample 1 has probability zero under the starting");
+      expect_evidence_error(data, zero, alpha, "sample 1 (from 0) has probability zero under the starting");
     EXPECT_NO_THROW(learn_em(zero.with_uniform_tables(), data));
   }
   EmOptions negative;

@@ -36,11 +36,12 @@ void check_data(const BayesNet& net, const Samples& data) {
   for (std::size_t r = 0; r < data.rows.size(); ++r) {
     const auto& row = data.rows[r];
     if (row.size() != data.columns.size())
-      throw EvidenceError("sample " + std::to_string(r) + " has " + std::to_string(row.size()) +
-                          " values for " + std::to_string(data.columns.size()) + " columns");
+      throw EvidenceError("sample " + std::to_string(r) + " (from 0) has " +
+                          std::to_string(row.size()) + " values for " +
+                          std::to_string(data.columns.size()) + " columns");
     for (std::size_t c = 0; c < row.size(); ++c)
       if (row[c] < -1 || row[c] >= net.graph().card(data.columns[c]))
-        throw EvidenceError("sample " + std::to_string(r) + " gives variable " +
+        throw EvidenceError("sample " + std::to_string(r) + " (from 0) gives variable " +
                             std::to_string(data.columns[c]) + " the state " +
                             std::to_string(row[c]) + " (it has " +
                             std::to_string(net.graph().card(data.columns[c])) + ")");
@@ -62,9 +63,10 @@ std::vector<DistinctRow> distinct_rows(const Samples& data) {
 // Only the starting tables can do this: after an M-step, a sample seen in the data has positive
 // expected counts, so positive probability.
 EvidenceError zero_probability(std::size_t sample) {
-  return EvidenceError("sample " + std::to_string(sample) +
-                       " has probability zero under the starting tables: EM needs a start that "
-                       "gives every sample a positive probability (uniform tables do)");
+  return EvidenceError(
+      "sample " + std::to_string(sample) +
+      " (from 0) has probability zero under the starting tables: EM needs a start that "
+      "gives every sample a positive probability (uniform tables do)");
 }
 
 Counts zero_counts(const FactorGraph& g) {
@@ -117,7 +119,8 @@ EmResult learn_em(const BayesNet& start, const Samples& data, const EmOptions& o
   std::size_t entries = 0;
   for (const auto& f : start.graph().factors()) entries += f.size();
   const std::size_t blocks = std::min<std::size_t>(
-      {64, partial.size(), std::max<std::size_t>(1, (std::size_t{256} << 20) / 8 / entries)});
+      {64, partial.size(),
+       std::max<std::size_t>(1, (std::size_t{256} << 20) / 8 / std::max<std::size_t>(entries, 1))});
   JunctionTreeOptions inference = options.inference;
   inference.factor_beliefs = true;
 
