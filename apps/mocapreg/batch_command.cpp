@@ -151,7 +151,7 @@ int run_batch(const BatchArgs& a) {
         if (!r.frames.empty()) q.frames = r.frames;
         q.priors = priors_for(r);
         const TrialRegistration t = register_trial(q);
-        write_result(r.result, t.result, t.info);
+        write_result(r.result, t.result, t.info, t.frames);
         out.status = "done";
         out.placed = t.result.markers.size();
         out.missing = t.result.missing.size();

@@ -49,7 +49,7 @@ int run_register(const RegisterArgs& a) {
   }
   if (!a.export_glb.empty())
     write_glb(a.export_glb, out.mesh, scene_points(out), 0.008 * mesh_height(out.mesh));
-  write_result(a.output, out.result, out.info);
+  write_result(a.output, out.result, out.info, out.frames);
   if (!a.report.empty()) {
     const std::string frames = out.info.frames.size() > 1
                                    ? std::to_string(out.info.frames.size()) + " frames fused"

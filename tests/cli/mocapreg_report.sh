@@ -33,6 +33,9 @@ node "$src/web/test/report_test.js" "$work/rr.html" 41 || fail "rr.html in Chrom
 "$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" \
   --frames 6:18:3 -q -o "$work/f.json" --report "$work/f.html" || fail "register --frames --report"
 node "$src/web/test/report_test.js" "$work/f.html" 41 | grep -q "41 markers, 4 frames" || fail "f.html: no slider over the 4 frames"
+# The same slider from the saved RESULT.json, which keeps each frame's own placements.
+"$bin" report "$work/f.json" --mesh "$case/body.obj" -o "$work/fr.html" 2> /dev/null || fail "report of f.json"
+node "$src/web/test/report_test.js" "$work/fr.html" 41 | grep -q "41 markers, 4 frames" || fail "fr.html: no slider over the 4 frames"
 # The proposed priors, to check before use.
 "$bin" priors --mesh "$case/body.obj" -o "$work/p.json" --report "$work/p.html" 2> /dev/null || fail "priors --report"
 grep -q "up +Y (detected), front +Z (detected)" "$work/p.html" || fail "the priors page does not say the axes"

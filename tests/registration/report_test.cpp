@@ -147,6 +147,43 @@ TEST(Report, CarriesEachFramesOwnPlacementsForTheSlider) {
   fs::remove(path);
 }
 
+TEST(ResultFile, KeepsEachFramesOwnPlacementsForALaterReport) {
+  const TriMesh mesh = tetrahedron();
+  Registration one = two_markers(mesh), other = two_markers(mesh);
+  other.markers[0].vertex = 2;
+  other.markers.pop_back();
+  RunInfo info;
+  info.frames = {6, 9};
+  const fs::path path = temp("frames.json");
+  write_result(path, one, info, {one, other});
+  const ResultFile back = read_result(path);
+  ASSERT_EQ(back.frames.size(), 2u);
+  EXPECT_EQ(back.frames[1].frame, 9);
+  EXPECT_EQ(back.frames[1].markers.vertex, (std::map<std::string, int>{{"CLAV", 2}}));
+  EXPECT_EQ(back.frames[0].markers.confidence.at("CLAV"), 0.9);
+  // One frame: no per-frame copy.
+  write_result(path, one, info, {one});
+  EXPECT_TRUE(read_result(path).frames.empty());
+  // The report of the saved result has the slider's frames, as one made while registering.
+  write_result(path, one, info, {one, other});
+  const Report report = make_report(read_result(path), "saved");
+  ASSERT_EQ(report.frames.size(), 2u);
+  EXPECT_EQ(report.frames[0].label, "frame 6");
+  EXPECT_EQ(report.frames[1].markers.size(), 1u);
+  EXPECT_EQ(report.frames[1].markers[0].vertex, 2);
+  std::ofstream(path) << R"({"markers": [], "per_frame": [{"frame": -1, "markers": []}]})";
+  EXPECT_THROW(read_result(path), pgm::ParseError);
+  std::ofstream(path)
+      << R"({"markers": [], "per_frame": [{"frame": 3, "markers": [{"name": 1}]}]})";
+  try {
+    read_result(path);
+    ADD_FAILURE() << "accepted a per_frame marker without a name";
+  } catch (const pgm::ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("per_frame, frame 3"), std::string::npos) << e.what();
+  }
+  fs::remove(path);
+}
+
 TEST(Report, DrawsOnlyTheCandidateGroupsFaces) {
   if (!report_available()) GTEST_SKIP() << "this build has no report page (needs web/node_modules)";
   TriMesh mesh = tetrahedron();

@@ -5,7 +5,9 @@
 //   RESULT.json   {"markers": [{"name": "CLAV", "vertex": 1234, "position": [x, y, z],
 //                               "step": 1, "prior_vertex": 1230}, ...],
 //                  "missing": [...], "ignored": [...], "parameters": {...}, "steps": [...],
-//                  "timing_s": {...}, "inputs": {...}}      positions in the mesh file's units
+//                  "timing_s": {...}, "inputs": {...},
+//                  "per_frame": [{"frame": 12, "markers": [...]}, ...]}   (several frames only)
+//                                                           positions in the mesh file's units
 //   truth.json    {"markers": {"CLAV": 1234, ...}, "height_m": 1.75, "parts": [...],
 //                  "vertex_part": [...]}                    (synth::write_case)
 
@@ -33,15 +35,27 @@ struct RunInfo {
   std::string units = "m";
 };
 
-// Written to a temporary file and renamed.
+// Written to a temporary file and renamed. With `frames` (several frames fused: each one's own
+// registration, in info.frames' order), each frame's placements go in "per_frame" too.
 void write_result(const std::filesystem::path& path, const Registration& result,
-                  const RunInfo& info);
+                  const RunInfo& info, const std::vector<Registration>& frames = {});
 
-struct ResultFile {
+// A "markers" array as read.
+struct ResultMarkers {
   std::map<std::string, int> vertex;              // marker -> vertex
   std::map<std::string, double> confidence;       // marker -> confidence, where the file gives one
   std::map<std::string, int> step, prior_vertex;  // where the file gives them
   std::map<std::string, Eigen::Vector3d> fitted;  // "fitted_position", metres
+};
+
+// One frame's own placements ("per_frame").
+struct ResultFrame {
+  long long frame = 0;  // 0-based frame index in the marker file
+  ResultMarkers markers;
+};
+
+struct ResultFile : ResultMarkers {
+  std::vector<ResultFrame> frames;  // "per_frame": empty for a single frame
   std::vector<std::string> missing;
   std::string method;                    // "parameters"."method", or empty
   std::vector<std::string> mesh_groups;  // "inputs"."mesh_groups"

@@ -53,8 +53,9 @@ void write_priors(const std::filesystem::path& path, const std::map<std::string,
   pgm::write_file_atomically(path, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
 }
 
-void write_result(const std::filesystem::path& path, const Registration& r, const RunInfo& info) {
-  const double k = 1.0 / info.metres_per_unit;
+namespace {
+
+json markers_json(const Registration& r, double k) {
   json markers = json::array();
   for (const PlacedMarker& m : r.markers) {
     json jm = {{"name", m.name},
@@ -74,6 +75,48 @@ void write_result(const std::filesystem::path& path, const Registration& r, cons
     }
     markers.push_back(jm);
   }
+  return markers;
+}
+
+// A "markers" array into `out`; positions in file units times `metres_per_unit`.
+void read_markers(const json& array, const std::filesystem::path& path, double metres_per_unit,
+                  const std::string& where, ResultMarkers& out) {
+  if (!array.is_array())
+    throw pgm::ParseError(path.string(), 0, where + "\"markers\" must be an array");
+  for (const json& m : array) {
+    if (!m.is_object() || !m.contains("name") || !m["name"].is_string() || !m.contains("vertex") ||
+        !m["vertex"].is_number_integer() || m["vertex"].get<long long>() < 0 ||
+        m["vertex"].get<long long>() > INT32_MAX)
+      throw pgm::ParseError(path.string(), 0,
+                            where + "every marker needs a \"name\" and a non-negative \"vertex\"");
+    const std::string name = m["name"].get<std::string>();
+    out.vertex[name] = int(m["vertex"].get<long long>());
+    if (m.contains("confidence") && m["confidence"].is_number())
+      out.confidence[name] = m["confidence"].get<double>();
+    if (m.contains("step") && m["step"].is_number_integer())
+      out.step[name] = int(m["step"].get<long long>());
+    if (m.contains("prior_vertex") && m["prior_vertex"].is_number_integer())
+      out.prior_vertex[name] = int(m["prior_vertex"].get<long long>());
+    if (const auto f = m.find("fitted_position"); f != m.end()) {
+      if (!f->is_array() || f->size() != 3 || !(*f)[0].is_number() || !(*f)[1].is_number() ||
+          !(*f)[2].is_number())
+        throw pgm::ParseError(path.string(), 0,
+                              where + name + ": \"fitted_position\" must be [x, y, z]");
+      const Eigen::Vector3d p((*f)[0].get<double>(), (*f)[1].get<double>(), (*f)[2].get<double>());
+      if (!p.allFinite())
+        throw pgm::ParseError(path.string(), 0,
+                              where + name + ": \"fitted_position\" is not finite");
+      out.fitted[name] = p * metres_per_unit;
+    }
+  }
+}
+
+}  // namespace
+
+void write_result(const std::filesystem::path& path, const Registration& r, const RunInfo& info,
+                  const std::vector<Registration>& frames) {
+  const double k = 1.0 / info.metres_per_unit;
+  const json markers = markers_json(r, k);
   json steps = json::array();
   double total_steps = 0.0;
   for (const StepReport& s : r.steps) {
@@ -85,7 +128,7 @@ void write_result(const std::filesystem::path& path, const Registration& r, cons
                      {"kernels", s.kernels}});
     total_steps += s.seconds;
   }
-  const json j = {
+  json j = {
       {"markers", markers},
       {"missing", r.missing},
       {"ignored", r.ignored},
@@ -111,6 +154,13 @@ void write_result(const std::filesystem::path& path, const Registration& r, cons
         {"skeleton", info.skeleton},
         {"motion", info.motion}}},
   };
+  if (frames.size() > 1) {
+    json per_frame = json::array();
+    for (std::size_t f = 0; f < frames.size(); ++f)
+      per_frame.push_back({{"frame", f < info.frames.size() ? info.frames[f] : f},
+                           {"markers", markers_json(frames[f], k)}});
+    j["per_frame"] = per_frame;
+  }
   pgm::write_file_atomically(path, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
 }
 
@@ -129,27 +179,20 @@ ResultFile read_result(const std::filesystem::path& path) {
       }
     if (const auto m = p->find("method"); m != p->end() && m->is_string()) out.method = *m;
   }
-  for (const json& m : j["markers"]) {
-    if (!m.is_object() || !m.contains("name") || !m["name"].is_string() || !m.contains("vertex") ||
-        !m["vertex"].is_number_integer() || m["vertex"].get<long long>() < 0)
-      throw pgm::ParseError(path.string(), 0,
-                            "every marker needs a \"name\" and a non-negative \"vertex\"");
-    const std::string name = m["name"].get<std::string>();
-    out.vertex[name] = int(m["vertex"].get<long long>());
-    if (m.contains("confidence") && m["confidence"].is_number())
-      out.confidence[name] = m["confidence"].get<double>();
-    if (m.contains("step") && m["step"].is_number_integer())
-      out.step[name] = int(m["step"].get<long long>());
-    if (m.contains("prior_vertex") && m["prior_vertex"].is_number_integer())
-      out.prior_vertex[name] = int(m["prior_vertex"].get<long long>());
-    if (const auto f = m.find("fitted_position"); f != m.end()) {
-      if (!f->is_array() || f->size() != 3 || !(*f)[0].is_number() || !(*f)[1].is_number() ||
-          !(*f)[2].is_number())
-        throw pgm::ParseError(path.string(), 0, name + ": \"fitted_position\" must be [x, y, z]");
-      const Eigen::Vector3d p((*f)[0].get<double>(), (*f)[1].get<double>(), (*f)[2].get<double>());
-      if (!p.allFinite())
-        throw pgm::ParseError(path.string(), 0, name + ": \"fitted_position\" is not finite");
-      out.fitted[name] = p * metres_per_unit;
+  read_markers(j["markers"], path, metres_per_unit, "", out);
+  if (const auto pf = j.find("per_frame"); pf != j.end()) {
+    if (!pf->is_array()) throw pgm::ParseError(path.string(), 0, "\"per_frame\" must be an array");
+    for (const json& f : *pf) {
+      if (!f.is_object() || !f.contains("frame") || !f["frame"].is_number_integer() ||
+          f["frame"].get<long long>() < 0 || !f.contains("markers"))
+        throw pgm::ParseError(path.string(), 0,
+                              "each \"per_frame\" entry needs a non-negative \"frame\" and "
+                              "\"markers\"");
+      ResultFrame frame;
+      frame.frame = f["frame"].get<long long>();
+      read_markers(f["markers"], path, metres_per_unit,
+                   "per_frame, frame " + std::to_string(frame.frame) + ": ", frame.markers);
+      out.frames.push_back(std::move(frame));
     }
   }
   if (const auto in = j.find("inputs"); in != j.end() && in->is_object())

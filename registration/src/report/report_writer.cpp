@@ -43,6 +43,19 @@ ReportMarker as_report(const PlacedMarker& p) {
   return {p.name, p.vertex, p.prior_vertex, p.step, p.confidence, -1, p.fitted};
 }
 
+std::vector<ReportMarker> as_report(const ResultMarkers& m,
+                                    const std::map<std::string, int>* truth) {
+  const auto get = [](const auto& map, const std::string& name, auto fallback) {
+    const auto it = map.find(name);
+    return it == map.end() ? fallback : it->second;
+  };
+  std::vector<ReportMarker> out;
+  for (const auto& [name, vertex] : m.vertex)
+    out.push_back({name, vertex, get(m.prior_vertex, name, -1), get(m.step, name, 0),
+                   get(m.confidence, name, -1.0), -1, get(m.fitted, name, ReportMarker{}.fitted)});
+  return with_truth(std::move(out), truth);
+}
+
 }  // namespace
 
 Report make_report(const Registration& result, std::string title,
@@ -63,15 +76,9 @@ Report make_report(const ResultFile& result, std::string title,
   r.method = result.method;
   r.missing = result.missing;
   r.mesh_groups = result.mesh_groups;
-  const auto get = [](const auto& map, const std::string& name, auto fallback) {
-    const auto it = map.find(name);
-    return it == map.end() ? fallback : it->second;
-  };
-  for (const auto& [name, vertex] : result.vertex)
-    r.markers.push_back({name, vertex, get(result.prior_vertex, name, -1),
-                         get(result.step, name, 0), get(result.confidence, name, -1.0), -1,
-                         get(result.fitted, name, ReportMarker{}.fitted)});
-  r.markers = with_truth(std::move(r.markers), truth);
+  r.markers = as_report(result, truth);
+  for (const ResultFrame& f : result.frames)
+    r.frames.push_back({"frame " + std::to_string(f.frame), as_report(f.markers, truth)});
   return r;
 }
 
