@@ -312,6 +312,10 @@ void write_registration_seeds(const fs::path& out, const fs::path& source) {
   result.missing = {"RFHD"};
   write_result(work / "result.json", result, RunInfo{});
   put(out / "fuzz_result_json", "result.json", slurp(work / "result.json"));
+  RunInfo fused;
+  fused.frames = {3, 7};
+  write_result(work / "frames.json", result, fused, {result, result});  // with "per_frame"
+  put(out / "fuzz_result_json", "frames.json", slurp(work / "frames.json"));
   put(out / "fuzz_marker_set_json", "cmu41.json",
       slurp(source / "registration" / "data" / "cmu41.json"));
 
