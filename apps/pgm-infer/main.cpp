@@ -188,6 +188,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(std::size_t(1), std::size_t(1) << 20))
       ->capture_default_str();
   app.add_option("--seed", o.gibbs.seed, "Gibbs: chain c uses seed + c")->capture_default_str();
+  app.add_option("--block-states", o.gibbs.block_states,
+                 "Gibbs: draw each factor of at most this many joint states as a block (0: off)")
+      ->capture_default_str();
   app.add_option("--max-clique-mib", o.clique_mib, "junction tree: largest clique table allowed")
       ->capture_default_str();
   app.add_option("--kernel", o.kernel, "message kernel: auto, reference, dense_table, ...")

@@ -405,7 +405,8 @@ void bind_pgm(py::module_& m) {
       .def_readwrite("samples", &pgm::GibbsOptions::samples)
       .def_readwrite("burn_in", &pgm::GibbsOptions::burn_in)
       .def_readwrite("thin", &pgm::GibbsOptions::thin)
-      .def_readwrite("seed", &pgm::GibbsOptions::seed);
+      .def_readwrite("seed", &pgm::GibbsOptions::seed)
+      .def_readwrite("block_states", &pgm::GibbsOptions::block_states);
   py::class_<pgm::SolveOptions>(m, "SolveOptions")
       .def(py::init<>())
       .def_property(

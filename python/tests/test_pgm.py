@@ -142,11 +142,13 @@ def test_loopy_trws_and_gibbs_on_a_cycle():
     assert t.log_z <= exact_max.log_z + 1e-9
     options = pgm.GibbsOptions()
     options.samples, options.seed = 20000, 3
-    s = pgm.gibbs(mrf, options=options)
-    assert s.r_hat < 1.1
-    # Rao-Blackwellised estimates from 4 x 20,000 sweeps: well within 0.02 of the truth.
-    for b, e in zip(s.beliefs, exact_sum.beliefs):
-        np.testing.assert_allclose(b, e, atol=0.02)
+    for block_states in (0, 9):  # single-site, and each pair drawn jointly
+        options.block_states = block_states
+        s = pgm.gibbs(mrf, options=options)
+        assert s.r_hat < 1.1
+        # Rao-Blackwellised estimates from 4 x 20,000 sweeps: well within 0.02 of the truth.
+        for b, e in zip(s.beliefs, exact_sum.beliefs):
+            np.testing.assert_allclose(b, e, atol=0.02)
 
 
 def test_errors_are_python_exceptions_with_the_cpp_message(tmp_path):

@@ -36,14 +36,23 @@ struct ChainStats {
   std::vector<double> sum, sum_sq, batch;  // batch: state-major, kBatches per state
 };
 
+// Variables drawn jointly, and the factors that touch any of them.
+struct Block {
+  std::vector<int> vars;
+  std::vector<int> factors;
+  std::size_t states = 1;
+};
+
 class Sampler {
  public:
-  Sampler(const BPGraph& g, const GibbsOptions& o) : g_(g), o_(o), factors_of_(g.cards.size()) {
+  Sampler(const BPGraph& g, const GibbsOptions& o)
+      : g_(g), o_(o), factors_of_(g.cards.size()), block_of_(g.cards.size(), -1) {
     for (std::size_t f = 0; f < g.factors.size(); ++f)
       for (int v : g.factors[f].vars) factors_of_[std::size_t(v)].push_back(int(f));
     offset_.push_back(0);
     for (int c : g.cards) offset_.push_back(offset_.back() + std::size_t(c));
     track_ = offset_.back() <= kMaxTrackedStates;
+    if (o.block_states > 0) make_blocks();
   }
 
   std::size_t num_states() const { return offset_.back(); }
@@ -53,7 +62,7 @@ class Sampler {
   void run_chain(std::size_t chain, ChainStats& stats) const {
     std::mt19937_64 rng(o_.seed + chain);
     std::vector<int> x(g_.cards.size(), 0);
-    std::vector<double> cond;
+    std::vector<double> cond, joint;
     start(x, rng, cond);
     const std::size_t n = num_states();
     stats.sum.assign(n, 0.0);
@@ -66,27 +75,109 @@ class Sampler {
     const std::size_t per_batch = std::max<std::size_t>(o_.samples / kBatches, 1);
     for (std::size_t sweep = 0, kept = 0; sweep < sweeps; ++sweep) {
       const bool keep = sweep >= o_.burn_in && (sweep - o_.burn_in) % thin == 0;
+      const std::size_t batch = std::min(kept / per_batch, kBatches - 1);
       for (std::size_t v = 0; v < x.size(); ++v) {
+        if (const int b = block_of_[v]; b >= 0) {  // a block, at its first variable
+          const Block& block = blocks_[std::size_t(b)];
+          if (block.vars.front() != int(v)) continue;
+          draw_block(block, x, joint, rng);
+          if (!keep) continue;
+          for (std::size_t i = 0; i < block.vars.size(); ++i) {
+            block_marginal(block, i, joint, cond);
+            record(std::size_t(block.vars[i]), cond, batch, stats);
+          }
+          continue;
+        }
         conditional(int(v), x, cond, false);
         const double z = detail::log_sum_exp(cond);
         // The current state keeps positive probability: z is finite.
         for (double& c : cond) c = std::exp(c - z);
         x[v] = draw(cond, rng);
-        if (!keep) continue;
-        const std::size_t batch = std::min(kept / per_batch, kBatches - 1);
-        for (std::size_t k = 0; k < cond.size(); ++k) {
-          const std::size_t i = offset_[v] + k;
-          stats.sum[i] += cond[k];
-          if (!track_) continue;
-          stats.sum_sq[i] += cond[k] * cond[k];
-          stats.batch[i * kBatches + batch] += cond[k];
-        }
+        if (keep) record(v, cond, batch, stats);
       }
       if (keep) ++kept;
     }
   }
 
  private:
+  // Adds a kept sweep's distribution of variable v to the chain's sums.
+  void record(std::size_t v, const std::vector<double>& p, std::size_t batch,
+              ChainStats& stats) const {
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const std::size_t i = offset_[v] + k;
+      stats.sum[i] += p[k];
+      if (!track_) continue;
+      stats.sum_sq[i] += p[k] * p[k];
+      stats.batch[i * kBatches + batch] += p[k];
+    }
+  }
+
+  // Blocks from the factors in order: over 2+ variables, at most block_states joint states,
+  // none of their variables in an earlier block.
+  void make_blocks() {
+    for (const BPFactor& f : g_.factors) {
+      if (f.vars.size() < 2) continue;
+      std::size_t states = 1;
+      bool fits = true;
+      for (int v : f.vars) {
+        fits &= block_of_[std::size_t(v)] < 0;
+        states = std::min(states * std::size_t(g_.cards[std::size_t(v)]), o_.block_states + 1);
+      }
+      if (!fits || states > o_.block_states) continue;
+      Block b;
+      b.vars = f.vars;
+      std::sort(b.vars.begin(), b.vars.end());
+      b.states = states;
+      for (int v : b.vars) {
+        block_of_[std::size_t(v)] = int(blocks_.size());
+        for (int fi : factors_of_[std::size_t(v)])
+          if (std::find(b.factors.begin(), b.factors.end(), fi) == b.factors.end())
+            b.factors.push_back(fi);
+      }
+      blocks_.push_back(std::move(b));
+    }
+  }
+
+  // Sets the block's variables to joint state s (the last variable fastest).
+  void set_block(const Block& b, std::size_t s, std::vector<int>& x) const {
+    for (std::size_t i = b.vars.size(); i-- > 0;) {
+      const auto card = std::size_t(g_.cards[std::size_t(b.vars[i])]);
+      x[std::size_t(b.vars[i])] = int(s % card);
+      s /= card;
+    }
+  }
+
+  // Draws the block's variables jointly given the rest; `joint` keeps their distribution.
+  void draw_block(const Block& b, std::vector<int>& x, std::vector<double>& joint,
+                  std::mt19937_64& rng) const {
+    joint.assign(b.states, 0.0);
+    for (std::size_t s = 0; s < b.states; ++s) {
+      set_block(b, s, x);
+      double lp = 0.0;
+      for (int v : b.vars) lp += g_.unary[std::size_t(v)][std::size_t(x[std::size_t(v)])];
+      for (int fi : b.factors) {
+        if (lp == kNegInf) break;
+        lp += detail::factor_log_value(g_.factors[std::size_t(fi)], x);
+      }
+      joint[s] = lp;
+    }
+    // The current joint state keeps positive probability: z is finite.
+    const double z = detail::log_sum_exp(joint);
+    for (double& p : joint) p = std::exp(p - z);
+    set_block(b, std::size_t(draw(joint, rng)), x);
+  }
+
+  // The distribution of the block's i-th variable under its joint distribution.
+  void block_marginal(const Block& b, std::size_t i, const std::vector<double>& joint,
+                      std::vector<double>& out) const {
+    std::size_t stride = 1;
+    for (std::size_t j = i + 1; j < b.vars.size(); ++j)
+      stride *= std::size_t(g_.cards[std::size_t(b.vars[j])]);
+    const auto card = std::size_t(g_.cards[std::size_t(b.vars[i])]);
+    out.assign(card, 0.0);
+    for (std::size_t s = 0; s < joint.size(); ++s) out[s / stride % card] += joint[s];
+  }
+
   // log p(x_v = k | the others) up to a constant. With `assigned` given, only the factors whose
   // other variables are all assigned count (the start).
   void conditional(int v, std::vector<int>& x, std::vector<double>& out, bool partial,
@@ -153,6 +244,8 @@ class Sampler {
   const BPGraph& g_;
   const GibbsOptions& o_;
   std::vector<std::vector<int>> factors_of_;
+  std::vector<int> block_of_;  // per variable: its block, or -1
+  std::vector<Block> blocks_;
   std::vector<std::size_t> offset_;  // first state index of each variable
   bool track_ = false;
 };
