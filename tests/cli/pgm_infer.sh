@@ -39,6 +39,10 @@ echo "$mar" | sed -n 2p | awk -v g="$g1" '{ n = split(g, b, " "); for (i = 1; i 
   d = $i - b[i]; if (d < 0) d = -d; if (d > 0.02) exit 1 } }' || fail "gibbs MAR $g1 far from $mar"
 "$bin" "$model" --task MAR --algo gibbs --samples 1000 --json 2>/dev/null | grep -q '"r_hat"' ||
   fail "gibbs json r_hat"
+# Block updates: the same marginals within 0.02.
+gb=$("$bin" "$model" --evid "$model.evid" --task MAR --algo gibbs --samples 20000 --block-states 16 2>/dev/null | sed -n 2p)
+echo "$mar" | sed -n 2p | awk -v g="$gb" '{ n = split(g, b, " "); for (i = 1; i <= NF; i++) {
+  d = $i - b[i]; if (d < 0) d = -d; if (d > 0.02) exit 1 } }' || fail "gibbs --block-states MAR $gb far from $mar"
 # Output goes to a file only when complete.
 "$bin" "$model" --task MAR -o "$work/out.MAR" 2>/dev/null || fail "writing -o"
 head -1 "$work/out.MAR" | grep -q MAR || fail "-o content"
