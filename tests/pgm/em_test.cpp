@@ -159,6 +159,23 @@ TEST(Em, LikelihoodIsExactAndTheObjectiveNeverDecreases) {
   }
 }
 
+TEST(Em, AHiddenVariableKeepsTheObjectiveClimbingAndTheLikelihoodExact) {
+  // Variable 0 has no column at all (a latent cause): its table is learned from the others.
+  std::mt19937 rng(77);
+  const BayesNet truth = random_net(5, rng);
+  Samples data = complete_samples(truth, 300, 6);
+  data.columns.erase(data.columns.begin());
+  for (auto& row : data.rows) row.erase(row.begin());
+  EmOptions options;
+  options.max_iterations = 30;
+  options.tolerance = 0;
+  const EmResult r = learn_em(truth.with_uniform_tables(), data, options);
+  for (std::size_t t = 1; t < r.objective.size(); ++t)
+    EXPECT_GE(r.objective[t], r.objective[t - 1] - 1e-10 * std::abs(r.objective[t - 1])) << t;
+  EXPECT_NEAR(r.log_likelihood.back(), enumerated_log_likelihood(r.net, data),
+              1e-9 * std::abs(r.log_likelihood.back()));
+}
+
 TEST(Em, RecoversTheTablesThatDrewTheData) {
   std::mt19937 rng(5);
   const BayesNet truth = random_net(6, rng);
@@ -215,7 +232,8 @@ TEST(Em, BadDataAndImpossibleSamplesAreClearErrors) {
   };
   expect_evidence_error({{0, 7}, {{0, 0}}}, net, 1.0, "column for variable 7");
   expect_evidence_error({{0, 0}, {{0, 0}}}, net, 1.0, "two columns for variable 0");
-  expect_evidence_error({{0}, {{0}, {5}}}, net, 1.0, "sample 1 (from 0) gives variable 0 the state 5");
+  expect_evidence_error({{0}, {{0}, {5}}}, net, 1.0,
+                        "sample 1 (from 0) gives variable 0 the state 5");
   // A start that gives a sample probability zero has no expected counts to take.
   std::vector<TableFactor> tables(net.graph().factors().begin(), net.graph().factors().end());
   const std::size_t f = net.cpt_of(0);
@@ -226,7 +244,8 @@ TEST(Em, BadDataAndImpossibleSamplesAreClearErrors) {
   Samples data{{0}, {{0}, {1}}};
   {
     for (double alpha : {0.0, 1.0})
-      expect_evidence_error(data, zero, alpha, "sample 1 (from 0) has probability zero under the starting");
+      expect_evidence_error(data, zero, alpha,
+                            "sample 1 (from 0) has probability zero under the starting");
     EXPECT_NO_THROW(learn_em(zero.with_uniform_tables(), data));
   }
   EmOptions negative;
