@@ -38,6 +38,7 @@ add_custom_command(
           ${PGMREG_FUZZ_SEEDS} ${PROJECT_SOURCE_DIR}
   COMMAND ${CMAKE_COMMAND} -E touch ${PGMREG_FUZZ_SEEDS}/.stamp
   DEPENDS fuzz_seeds ${PROJECT_SOURCE_DIR}/registration/data/cmu41.json
+          ${PROJECT_SOURCE_DIR}/data/demo/sprinkler.uai
   COMMENT "Writing the fuzz seed corpora")
 add_custom_target(fuzz_seed_corpora ALL DEPENDS ${PGMREG_FUZZ_SEEDS}/.stamp)
 

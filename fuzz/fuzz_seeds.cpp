@@ -211,7 +211,7 @@ std::string written(Write&& write) {
   return s.str();
 }
 
-void write_model_seeds(const fs::path& out) {
+void write_model_seeds(const fs::path& out, const fs::path& source) {
   for (const bool triple : {false, true}) {
     const pgm::FactorGraph graph = small_model(triple);
     const std::string name = triple ? "triple" : "chain";
@@ -224,8 +224,7 @@ void write_model_seeds(const fs::path& out) {
   }
   // A Bayesian network, each child listed last (not in id order).
   put(out / "fuzz_uai_model", "sprinkler-bayes.uai",
-      "BAYES\n4\n2 2 2 2\n4\n1 1\n2 1 2\n2 1 3\n3 2 3 0\n\n2\n0.5 0.5\n4\n0.5 0.5 0.9 0.1\n4\n"
-      "0.8 0.2 0.2 0.8\n8\n1 0 0.1 0.9 0.1 0.9 0.01 0.99\n");
+      slurp(source / "data" / "demo" / "sprinkler.uai"));
   const pgm::FactorGraph graph = small_model(false);
   pgm::Evidence evidence;
   evidence.observe(1, 2);
@@ -337,7 +336,7 @@ int main(int argc, char** argv) {
   try {
     const fs::path out = argv[1];
     fs::remove_all(out);
-    write_model_seeds(out);
+    write_model_seeds(out, argv[2]);
     write_registration_seeds(out, argv[2]);
   } catch (const std::exception& e) {
     std::cerr << "fuzz_seeds: " << e.what() << '\n';

@@ -11,8 +11,19 @@
 #include <string>
 
 #include "pgm/error.hpp"
+#include "pgm/io/atomic_file.hpp"
 
 namespace cli_main {
+
+// Runs write(stream) on standard output for an empty path or "-", else into the file, written
+// to a temporary file and renamed (a failure leaves an earlier file as it was).
+template <class Write>
+void write_output(const std::string& path, Write&& write) {
+  if (path.empty() || path == "-")
+    write(std::cout);
+  else
+    pgm::write_file_atomically(path, write);
+}
 
 template <class Run>
 int parse_and_run(CLI::App& app, const std::string& name, int argc, char** argv, Run&& run) {

@@ -15,7 +15,6 @@
 #include "../common/cli_main.hpp"
 #include "pgm/error.hpp"
 #include "pgm/infer/solve.hpp"
-#include "pgm/io/atomic_file.hpp"
 #include "pgm/io/libdai_fg.hpp"
 #include "pgm/io/uai.hpp"
 
@@ -148,10 +147,7 @@ int run(const Options& o) {
       for (const auto& r : results) out << solution_line(*task, r);
     }
   };
-  if (o.output.empty() || o.output == "-")
-    write(std::cout);
-  else
-    pgm::write_file_atomically(o.output, write);
+  cli_main::write_output(o.output, write);
   return 0;
 }
 

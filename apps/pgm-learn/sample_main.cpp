@@ -12,7 +12,6 @@
 
 #include "../common/cli_main.hpp"
 #include "pgm/error.hpp"
-#include "pgm/io/atomic_file.hpp"
 #include "pgm/io/samples_csv.hpp"
 #include "pgm/io/uai.hpp"
 #include "pgm/learn/bayes_net.hpp"
@@ -53,10 +52,7 @@ int run(const Options& o) {
       pgm::write_samples_csv(out, block, first == 0);
     }
   };
-  if (o.output.empty() || o.output == "-")
-    write(std::cout);
-  else
-    pgm::write_file_atomically(o.output, write);
+  cli_main::write_output(o.output, write);
   return 0;
 }
 

@@ -8,28 +8,12 @@ import pytest
 
 from pgmreg import pgm
 
-# The sprinkler network, each child listed last: 0 wet grass | 2 sprinkler, 3 rain; 1 cloudy.
-SPRINKLER = """BAYES
-4
-2 2 2 2
-4
-1 1
-2 1 2
-2 1 3
-3 2 3 0
-
-2 0.5 0.5
-4 0.5 0.5 0.9 0.1
-4 0.8 0.2 0.2 0.8
-8 1.0 0.0 0.1 0.9 0.1 0.9 0.01 0.99
-"""
-
+from conftest import REPO
 
 @pytest.fixture
-def sprinkler(tmp_path):
-    path = tmp_path / "sprinkler.uai"
-    path.write_text(SPRINKLER)
-    return path
+def sprinkler():
+    """The sprinkler network, each child listed last: 0 wet grass | 2 sprinkler, 3 rain; 1 cloudy."""
+    return REPO / "data" / "demo" / "sprinkler.uai"
 
 
 def joint(net):

@@ -8,25 +8,7 @@ work=$(mktemp -d) && trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
 # The sprinkler network, each child listed last: 0 wet grass | 2 sprinkler, 3 rain; 1 cloudy.
-cat > "$work/net.uai" <<'UAI'
-BAYES
-4
-2 2 2 2
-4
-1 1
-2 1 2
-2 1 3
-3 2 3 0
-
-2
-0.5 0.5
-4
-0.5 0.5 0.9 0.1
-4
-0.8 0.2 0.2 0.8
-8
-1.0 0.0 0.1 0.9 0.1 0.9 0.01 0.99
-UAI
+cp "$src/data/demo/sprinkler.uai" "$work/net.uai"
 
 "$sample" "$work/net.uai" -n 20000 --seed 5 --missing 0.2 -o "$work/data.csv" || fail "pgm-sample"
 [ "$(head -1 "$work/data.csv")" = "0,1,2,3" ] || fail "header: $(head -1 "$work/data.csv")"

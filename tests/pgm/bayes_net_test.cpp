@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "enumerate.hpp"
@@ -18,26 +19,12 @@ using namespace pgm;
 
 namespace {
 
-// The sprinkler network with its child listed last, not in id order: 0 = wet grass (child of
-// sprinkler 2 and rain 3), 1 = cloudy, 2 = sprinkler (child of cloudy), 3 = rain (of cloudy).
-constexpr const char* kSprinkler = R"(BAYES
-4
-2 2 2 2
-4
-1 1
-2 1 2
-2 1 3
-3 2 3 0
-
-2
-0.5 0.5
-4
-0.5 0.5 0.9 0.1
-4
-0.8 0.2 0.2 0.8
-8
-1.0 0.0  0.1 0.9  0.1 0.9  0.01 0.99
-)";
+// The sprinkler network (data/demo/sprinkler.uai), each child listed last but not in id order:
+// 0 = wet grass (child of sprinkler 2 and rain 3), 1 = cloudy, 2 = sprinkler and 3 = rain
+// (children of cloudy).
+UaiModel sprinkler() {
+  return read_uai_model(std::filesystem::path(PGMREG_SOURCE_DIR) / "data/demo/sprinkler.uai");
+}
 
 UaiModel model_from(const std::string& text) {
   std::istringstream in(text);
@@ -63,7 +50,7 @@ std::size_t joint_index(const FactorGraph& g, const std::vector<int>& x) {
 }  // namespace
 
 TEST(BayesNet, ReadsEachFactorsChildFromTheListedScope) {
-  const UaiModel m = model_from(kSprinkler);
+  const UaiModel m = sprinkler();
   ASSERT_EQ(m.scopes.size(), 4u);
   EXPECT_EQ(m.scopes[3], (std::vector<int>{2, 3, 0}));
   const BayesNet net = BayesNet::from_uai(m);
@@ -78,7 +65,7 @@ TEST(BayesNet, ReadsEachFactorsChildFromTheListedScope) {
 }
 
 TEST(BayesNet, WritesChildrenLastAndReadsBackTheSameTables) {
-  const BayesNet net = BayesNet::from_uai(model_from(kSprinkler));
+  const BayesNet net = BayesNet::from_uai(sprinkler());
   std::ostringstream out;
   write_uai_model(out, net.to_uai());
   const UaiModel back = model_from(out.str());
@@ -114,7 +101,7 @@ TEST(BayesNet, RefusesWhatIsNoBayesianNetwork) {
 }
 
 TEST(ForwardSampling, DrawsTheJointDistribution) {
-  const BayesNet net = BayesNet::from_uai(model_from(kSprinkler));
+  const BayesNet net = BayesNet::from_uai(sprinkler());
   const auto p = joint(net.graph());
   constexpr std::size_t kCount = 200000;
   const auto samples = forward_sample(net, kCount, 7);
@@ -129,7 +116,7 @@ TEST(ForwardSampling, DrawsTheJointDistribution) {
 }
 
 TEST(ForwardSampling, DependsOnTheSeedOnlyNotOnThreads) {
-  const BayesNet net = BayesNet::from_uai(model_from(kSprinkler));
+  const BayesNet net = BayesNet::from_uai(sprinkler());
   const int threads = omp_get_max_threads();
   omp_set_num_threads(1);
   const auto one = forward_sample(net, 5000, 3);
