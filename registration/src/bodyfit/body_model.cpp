@@ -166,7 +166,40 @@ class Fitter {
     SegmentSimilarity m = pm;
     m.frame_centre = pivot;
     m.template_centre = pm(pivot);
-    maps_[g] = worst_residual(m, slots) > o_.turn_search_above ? best_turn(m, slots) : m;
+    if (const auto straighten = straightening(g, pivot)) {
+      // Near the straightened turn, or no turn at all where that fits better (a limb about as
+      // straight as the template's, whose bone ends are markers off the axis).
+      SegmentSimilarity straight = m;
+      straight.rotation = pm.rotation * *straighten;
+      straight = best_turn(straight, slots, o_.straightened_turn_deg);
+      const double turned = Eigen::AngleAxisd(straight.rotation * pm.rotation.transpose()).angle();
+      maps_[g] = turn_score(m, slots, 0.0) <= turn_score(straight, slots, turned) ? m : straight;
+    } else {
+      maps_[g] = worst_residual(m, slots) > o_.turn_search_above ? best_turn(m, slots) : m;
+    }
+  }
+
+  // The mean frame point of segment g's joints with its parent or (`distal`) with its children.
+  std::optional<Vec> joint_mean(std::size_t g, bool distal) const {
+    Vec sum = Vec::Zero();
+    int n = 0;
+    for (const FitJoint& j : in_.joints)
+      if ((distal ? j.parent : j.segment) == int(g)) sum += j.point, ++n;
+    if (n == 0) return std::nullopt;
+    return Vec(sum / n);
+  }
+
+  // For an inner segment of a limb, one with joints both to its parent and to a child (a shank,
+  // a forearm): the frame turn that lines its bone (pivot to child joint) up with its parent's
+  // (the parent's pivot to this one). A thigh bent 100 degrees back at the knee is otherwise
+  // left to the turn search, whose best score is often a wrong place on the skin.
+  std::optional<Mat> straightening(std::size_t g, const Vec& pivot) const {
+    const int parent = (*in_.segments)[g].parent;
+    const auto distal = joint_mean(g, true), parent_pivot = joint_mean(std::size_t(parent), false);
+    if (!distal || !parent_pivot) return std::nullopt;
+    const Vec bone = *distal - pivot, parent_bone = pivot - *parent_pivot;
+    if (bone.norm() < 1e-6 || parent_bone.norm() < 1e-6) return std::nullopt;
+    return Mat(Eigen::Quaterniond::FromTwoVectors(bone, parent_bone));
   }
 
   // Moves a map by the mean gap between its markers and their nearest surface points.
@@ -209,7 +242,9 @@ class Fitter {
     return s;
   }
 
-  SegmentSimilarity best_turn(const SegmentSimilarity& from, const std::vector<int>& slots) const {
+  // The best of `from` and turns from it about 60 axes by 15, 30, ... degrees below max_deg.
+  SegmentSimilarity best_turn(const SegmentSimilarity& from, const std::vector<int>& slots,
+                              int max_deg = 180) const {
     SegmentSimilarity best = from;
     double best_score = turn_score(from, slots, 0.0);
     constexpr int axes = 60;
@@ -217,7 +252,7 @@ class Fitter {
       const double zc = 1.0 - (2.0 * i + 1.0) / axes, r = std::sqrt(1.0 - zc * zc);
       const double phi = i * M_PI * (3.0 - std::sqrt(5.0));  // a Fibonacci sphere
       const Vec axis(r * std::cos(phi), r * std::sin(phi), zc);
-      for (int deg = 15; deg < 180; deg += 15) {
+      for (int deg = 15; deg < max_deg; deg += 15) {
         SegmentSimilarity m = from;
         const double angle = deg * M_PI / 180.0;
         m.rotation = Mat(Eigen::AngleAxisd(angle, axis)) * from.rotation;
@@ -333,6 +368,12 @@ class Fitter {
     Eigen::VectorXd r(4);
     r.head<3>() = o_.pose_weight * log_rotation(m.rotation * pm.rotation.transpose());
     r(3) = o_.scale_weight * (m.log_scale - pm.log_scale);
+    // Cauchy in the bend: a knee bent 100 degrees is not pulled straight at the cost of its
+    // markers (which the robust surface weight would let go), nor the pelvis turned towards it.
+    const double bend = r.head<3>().norm() / o_.pose_weight;
+    const double w_bend = std::sqrt(1.0 / (1.0 + std::pow(bend / o_.pose_bend_scale, 2)));
+    J.topRows(3) *= w_bend;
+    r.head<3>() *= w_bend;
     eq.add(J, both, r, 1.0);
   }
 

@@ -8,10 +8,12 @@
 //  - joints: where a segment meets its parent (a marker both carry, or a joint centre estimated
 //    from the markers, e.g. the hip from the waist markers) both maps agree;
 //  - a pose prior: a segment turns little against its parent unless the markers say so, which
-//    holds what the markers leave free (a head band on a near-sphere, a limb about its axis);
+//    holds what the markers leave free (a head band on a near-sphere, a limb about its axis),
+//    robust in the bend (a deep knee bend is what the markers say);
 //  - a proportions prior: a segment's scale stays near its parent's.
 // The segments are started in tree order: the trunk from the prior markers' answers, each child
-// by the best turn about its joint.
+// by the best turn about its joint (an inner limb segment, a shank or a forearm, near the turn
+// that lines it up with its parent, as the template's limbs are straight in its rest pose).
 
 #include <Eigen/Core>
 #include <vector>
@@ -29,13 +31,15 @@ struct BodyModelWeights {
   double point_share = 0.05;        // point-to-point share beside point to plane
   double joint_weight = 1.0;        // a joint's pull against one marker's surface fit
   double pose_weight = 0.05;        // metres of misfit per radian of bend against the parent
-  double scale_weight = 0.05;       // metres of misfit per unit of log-scale difference
+  double pose_bend_scale = 1.0;     // radians: the pose prior's Cauchy scale in the bend
+  double scale_weight = 0.2;        // metres of misfit per unit of log-scale difference
   double root_scale_weight = 0.2;   // the same for a root segment against the starting scale
   double offset_weight = 0.5;       // against the marker-offset's start
   double prior_pull = 0.3;          // towards the prior markers' answers (rough: 10-30 mm off)
   double turn_search_above = 0.02;  // a child whose markers sit this far off searches its turn
   double turn_price = 0.013;        // starting turns: metres of misfit per radian
   double start_pull = 0.3;          // starting turns: pull towards the paper's answers
+  int straightened_turn_deg = 45;   // a straightened inner limb segment's turns: below this
   int iterations = 40;
 };
 

@@ -46,6 +46,22 @@ std::optional<Vec> hip_centre(const Vec& lfwt, const Vec& rfwt, const Vec& back,
   return mid + 0.001 * (x * front + y * up + (left ? z : -z) * lateral);
 }
 
+// The hip centre from the waist markers there are: both front ones and a back one or, with one
+// front marker missing and both back ones, that marker as the other's mirror image across the
+// mid-plane between the back markers (a pelvis is near symmetric; without a hip centre the
+// thigh has no joint to turn about).
+std::optional<Vec> hip_from_waist(const Vec* lf, const Vec* rf, const Vec* lb, const Vec* rb,
+                                  bool left) {
+  if (!lf != !rf && lb && rb) {
+    const Vec mid = 0.5 * (*lb + *rb), lateral = (*lb - *rb).normalized();
+    const Vec& there = lf ? *lf : *rf;
+    const Vec mirrored = there - 2.0 * (there - mid).dot(lateral) * lateral;
+    return lf ? hip_centre(*lf, mirrored, mid, left) : hip_centre(mirrored, *rf, mid, left);
+  }
+  if (!lf || !rf || (!lb && !rb)) return std::nullopt;
+  return hip_centre(*lf, *rf, lb && rb ? Vec(0.5 * (*lb + *rb)) : *(lb ? lb : rb), left);
+}
+
 // The frame's markers as the fit's slots (in the paper's order), each segment's members, and
 // each segment's joints with its parent: the markers they share, else the marker set's joint
 // point, else for a thigh the hip centre.
@@ -102,12 +118,9 @@ FitProblem fit_problem(const CandidateSurface& surface, const MarkerSet& set,
       if (const auto j =
               detail::joint_point(*segments[g].joint, position, surface.height() / paper.scale))
         in.joints.push_back({int(g), parent, j->point, j->weight});
-    } else if (segments[g].name.ends_with("thigh") && z_of("LFWT") && z_of("RFWT") &&
-               (z_of("LBWT") || z_of("RBWT"))) {
-      const Vec back = z_of("LBWT") && z_of("RBWT") ? Vec(0.5 * (*z_of("LBWT") + *z_of("RBWT")))
-                                                    : *(z_of("LBWT") ? z_of("LBWT") : z_of("RBWT"));
-      if (const auto hip =
-              hip_centre(*z_of("LFWT"), *z_of("RFWT"), back, segments[g].name.starts_with("left")))
+    } else if (segments[g].name.ends_with("thigh")) {
+      if (const auto hip = hip_from_waist(z_of("LFWT"), z_of("RFWT"), z_of("LBWT"), z_of("RBWT"),
+                                          segments[g].name.starts_with("left")))
         in.joints.push_back({int(g), parent, *hip, 1.0});
     }
   }
