@@ -9,6 +9,7 @@
 
 #include "articulated/segment_fit.hpp"
 #include "body_model.hpp"
+#include "hip_centre.hpp"
 #include "mrf/map_solver.hpp"
 #include "mrf/segment_tree.hpp"
 #include "pgm/error.hpp"
@@ -27,40 +28,6 @@ struct ConfidenceScales {
   double residual, joint_gap, moved, instability, depth;
 };
 constexpr ConfidenceScales kConfidence{0.003, 0.003, 0.04, 0.02, 4.0};
-
-// The hip joint centre from the waist markers (Harrington 2007, pelvis width only; PW the
-// distance between the front waist markers, taken as the ASIS): from their midpoint,
-// -0.138 PW - 10.4 mm forwards, -0.305 PW - 10.9 mm up, +-(0.33 PW + 7.3 mm) sideways. `back`:
-// the mean of the back waist markers there are, for the front direction; lengths in metres.
-std::optional<Vec> hip_centre(const Vec& lfwt, const Vec& rfwt, const Vec& back, bool left) {
-  const Vec mid = 0.5 * (lfwt + rfwt);
-  const double pw = 1000.0 * (lfwt - rfwt).norm();
-  if (!(pw > 0.0)) return std::nullopt;
-  const Vec lateral = (lfwt - rfwt).normalized();
-  Vec front = mid - back;
-  front -= front.dot(lateral) * lateral;
-  if (front.norm() < 1e-9) return std::nullopt;
-  front.normalize();
-  const Vec up = front.cross(lateral);
-  const double x = -0.138 * pw - 10.4, y = -0.305 * pw - 10.9, z = 0.33 * pw + 7.3;
-  return mid + 0.001 * (x * front + y * up + (left ? z : -z) * lateral);
-}
-
-// The hip centre from the waist markers there are: both front ones and a back one or, with one
-// front marker missing and both back ones, that marker as the other's mirror image across the
-// mid-plane between the back markers (a pelvis is near symmetric; without a hip centre the
-// thigh has no joint to turn about).
-std::optional<Vec> hip_from_waist(const Vec* lf, const Vec* rf, const Vec* lb, const Vec* rb,
-                                  bool left) {
-  if (!lf != !rf && lb && rb) {
-    const Vec mid = 0.5 * (*lb + *rb), lateral = (*lb - *rb).normalized();
-    const Vec& there = lf ? *lf : *rf;
-    const Vec mirrored = there - 2.0 * (there - mid).dot(lateral) * lateral;
-    return lf ? hip_centre(*lf, mirrored, mid, left) : hip_centre(mirrored, *rf, mid, left);
-  }
-  if (!lf || !rf || (!lb && !rb)) return std::nullopt;
-  return hip_centre(*lf, *rf, lb && rb ? Vec(0.5 * (*lb + *rb)) : *(lb ? lb : rb), left);
-}
 
 // The frame's markers as the fit's slots (in the paper's order), each segment's members, and
 // each segment's joints with its parent: the markers they share, else the marker set's joint
@@ -119,8 +86,9 @@ FitProblem fit_problem(const CandidateSurface& surface, const MarkerSet& set,
               detail::joint_point(*segments[g].joint, position, surface.height() / paper.scale))
         in.joints.push_back({int(g), parent, j->point, j->weight});
     } else if (segments[g].name.ends_with("thigh")) {
-      if (const auto hip = hip_from_waist(z_of("LFWT"), z_of("RFWT"), z_of("LBWT"), z_of("RBWT"),
-                                          segments[g].name.starts_with("left")))
+      if (const auto hip =
+              detail::hip_from_waist(z_of("LFWT"), z_of("RFWT"), z_of("LBWT"), z_of("RBWT"),
+                                     segments[g].name.starts_with("left")))
         in.joints.push_back({int(g), parent, *hip, 1.0});
     }
   }
