@@ -191,7 +191,7 @@ class Fitter {
 
   // For an inner segment of a limb, one with joints both to its parent and to a child (a shank,
   // a forearm): the frame turn that lines its bone (pivot to child joint) up with its parent's
-  // (the parent's pivot to this one). A thigh bent 100 degrees back at the knee is otherwise
+  // (the parent's pivot to this one). A shank bent 100 degrees back at the knee is otherwise
   // left to the turn search, whose best score is often a wrong place on the skin.
   std::optional<Mat> straightening(std::size_t g, const Vec& pivot) const {
     const int parent = (*in_.segments)[g].parent;
