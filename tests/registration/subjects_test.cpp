@@ -194,6 +194,36 @@ TEST(BodyFit, PlacesARealTrialNearItsLandmarks) {
   EXPECT_EQ(trusted_near, trusted);
 }
 
+// The mesh itself with its right arm forward and the elbow bent 90 degrees: the forearm starts
+// lined up with the upper arm (the template's arm is straight) and the pose prior gives way to
+// the bend. Measured: the arm's markers 18-127 mm off (the wrist bar 71-102); before, the best
+// of a sphere of turns put the hand on the wrong side of the elbow (wrist bar 358-377 mm, 446 at
+// the hand). Far from the target still, but no longer lost.
+TEST(BodyFit, FollowsAnElbowBentNinetyDegrees) {
+  SKIP_WITHOUT_DATA(kRig);
+  const BaseBody& b = base();
+  const auto x = [](double deg) { return Eigen::Vector3d(deg * M_PI / 180.0, 0.0, 0.0); };
+  const BodyPose bent{{"upperarm01.R", x(-60)}, {"lowerarm01.R", x(-90)}};
+  MarkerPlacement placement;
+  placement.max_missing = 0;
+  const SubjectFrame f =
+      place_markers(pose_body(b.mesh.V, b.rig, bent), b.body_faces, b.landmarks, placement, 5);
+  RegistrationOptions o;
+  o.method = Method::BodyFit;
+  const Registrar reg(b.mesh, b.body, MarkerSet::cmu41(), rough_priors(b, suite_prior_markers(), 3),
+                      o);
+  const Registration r = reg.run(f.frame);
+  std::size_t arm = 0;
+  for (const PlacedMarker& m : r.markers)
+    for (const char* name : {"RUPA", "RELB", "RFRM", "RWRA", "RWRB", "RFIN"})
+      if (m.name == name) {
+        ++arm;
+        EXPECT_LE((b.mesh.V.row(m.vertex) - b.mesh.V.row(f.truth.at(m.name))).norm(), 0.15)
+            << m.name;
+      }
+  EXPECT_EQ(arm, 6u);
+}
+
 // Bad subjects: one three times the mesh's size is registered all the same (the scale comes from
 // the priors), and one with most markers missing places what it can without trusting a wrong
 // answer.
