@@ -12,7 +12,9 @@
 //    its parent's scale unless the markers say otherwise, and the prior markers' answers hold
 //    the body from sliding along the skin; shanks and forearms start lined up with their parent,
 //    as the template's limbs are straight in its rest pose.
-// Three such fits (looser and stiffer priors) are averaged; the answer is the exact max-product
+// Three such fits (the weights, looser and stiffer priors): the main and the stiffer one are
+// averaged (the looser one only says where the markers do not pin the body); the answer is the
+// exact max-product
 // MRF of eq. 1 around the fitted marker points and eq. 2 with the fitted body's distances
 // between markers that share a segment, on their minimum spanning tree. A marker's confidence
 // comes from its misfit, its segments' joint gaps, how far the fits disagree about it, how far

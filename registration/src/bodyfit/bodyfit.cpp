@@ -141,8 +141,10 @@ Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& 
   }
   const auto t0 = std::chrono::steady_clock::now();
   const FitProblem p = fit_problem(surface, set, priors, frame, result);
-  // The main fit, a looser and a stiffer one: the answer is centred on their mean (less
-  // sensitive to the weights than any one), and where they disagree the markers do not pin it.
+  // The main fit, a looser and a stiffer one: the answer is centred on the mean of the main and
+  // the stiffer fit (less sensitive to the weights than either; the looser fit, which sets
+  // limbs freer of their parents, is furthest off on the development half: 27.8 mm alone, the
+  // stiffer 18.4), and where the three disagree the markers do not pin it.
   detail::BodyModelWeights weights, looser, stiffer;
   weights.marker_offset = looser.marker_offset = stiffer.marker_offset = options.marker_offset;
   looser.prior_pull *= 0.33;
@@ -155,7 +157,7 @@ Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& 
                         stiff = detail::fit_body(p.in, stiffer);
   const std::size_t n = p.in.z.size();
   std::vector<Vec> centre(n);
-  for (std::size_t k = 0; k < n; ++k) centre[k] = (fit.y[k] + loose.y[k] + stiff.y[k]) / 3.0;
+  for (std::size_t k = 0; k < n; ++k) centre[k] = 0.5 * (fit.y[k] + stiff.y[k]);
   const Eigen::MatrixX3d Q = surface.positions() + fit.offset * surface.normals();
   const double height = surface.height();
   const detail::MapSolution map =
