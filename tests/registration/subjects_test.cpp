@@ -225,7 +225,7 @@ TEST(BodyFit, FollowsARaisedAndABentArm) {
         if (m.name == name) {
           ++arm;
           EXPECT_LE((b.mesh.V.row(m.vertex) - b.mesh.V.row(f.truth.at(m.name))).norm(), bound)
-              << m.name << " with the forearm at " << pose.at("lowerarm01.R").x();
+              << m.name << " (bound " << bound << " m)";
         }
     EXPECT_EQ(arm, 6u);
   }

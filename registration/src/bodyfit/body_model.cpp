@@ -160,8 +160,7 @@ class Fitter {
       return;
     }
     // A child turns about its joint: the best of a grid of turns from its parent's rotation.
-    Vec pivot = Vec::Zero();
-    for (const FitJoint* j : joints) pivot += j->point / double(joints.size());
+    const Vec pivot = *joint_mean(g, false);
     const SegmentSimilarity& pm = *maps_[std::size_t(parent)];
     SegmentSimilarity m = pm;
     m.frame_centre = pivot;
@@ -181,12 +180,13 @@ class Fitter {
 
   // The mean frame point of segment g's joints with its parent or (`distal`) with its children.
   std::optional<Vec> joint_mean(std::size_t g, bool distal) const {
-    Vec sum = Vec::Zero();
-    int n = 0;
+    std::vector<const Vec*> points;
     for (const FitJoint& j : in_.joints)
-      if ((distal ? j.parent : j.segment) == int(g)) sum += j.point, ++n;
-    if (n == 0) return std::nullopt;
-    return Vec(sum / n);
+      if ((distal ? j.parent : j.segment) == int(g)) points.push_back(&j.point);
+    if (points.empty()) return std::nullopt;
+    Vec mean = Vec::Zero();
+    for (const Vec* p : points) mean += *p / double(points.size());
+    return mean;
   }
 
   // For an inner segment of a limb, one with joints both to its parent and to a child (a shank,
