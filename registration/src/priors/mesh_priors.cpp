@@ -1,6 +1,6 @@
 // Step-1 priors from the mesh (mesh_priors.hpp): the body's axes from cross-sections of its
 // surface, then the evaluation's landmark rules (after CMU's marker guide) with the joints they
-// need estimated from the same cross-sections (the crotch, the neck).
+// need estimated from the same cross-sections (the buttocks, the neck).
 
 #include "registration/mesh_priors.hpp"
 
@@ -238,17 +238,6 @@ struct Slices {
       if (s.piece[k] == piece) sum += s.points[k].x(), ++n;
     return n ? sum / n : 0.0;
   }
-  // The crotch: the highest level at which the legs are two pieces, one each side.
-  double crotch() const {
-    for (double t = 0.60; t >= 0.30; t -= 0.005) {
-      const Slice s = at(t);
-      if (s.sizes.size() >= 2 && s.sizes[1] >= 0.3 * s.sizes[0] &&
-          centre(s, 0) * centre(s, 1) < 0.0 && std::abs(centre(s, 0)) > 0.03 * f.height &&
-          std::abs(centre(s, 1)) > 0.03 * f.height)
-        return t;
-    }
-    throw pgm::Error("mesh priors: no crotch found (two legs) between 30% and 60% of the height");
-  }
   // The lateral centre of the leg on one side (+1 left, -1 right) at level t.
   double leg(double t, int side) const {
     const Slice s = at(t);
@@ -270,6 +259,33 @@ struct Slices {
         lo = std::min(lo, s.points[k].x()), hi = std::max(hi, s.points[k].x());
     return hi - lo;
   }
+  // The level in [lo, hi] (fractions of the height) where a profile p(t) peaks, to a fraction
+  // of the 0.25% sampling step (a parabola through the best sample and its neighbours).
+  template <class Profile>
+  static double peak_level(double lo, double hi, Profile p) {
+    constexpr double step = 0.0025;
+    std::vector<double> v;
+    for (double t = lo; t <= hi + 1e-9; t += step) v.push_back(p(t));
+    std::size_t i = 1;
+    for (std::size_t k = 1; k + 1 < v.size(); ++k)
+      if (v[k] > v[i]) i = k;
+    const double curve = v[i - 1] - 2.0 * v[i] + v[i + 1];
+    const double shift = curve < 0.0 ? 0.5 * (v[i - 1] - v[i + 1]) / curve : 0.0;
+    return lo + (double(i) + shift) * step;
+  }
+  // How far the surface reaches backwards at level t between lateral positions lo and hi
+  // (fractions of the height from the mid-line).
+  double back_reach(double t, double lo, double hi) const {
+    double out = -INFINITY;
+    for (const Vec& p : at(t, std::max(std::abs(lo), std::abs(hi))).points)
+      if (p.x() >= lo * f.height && p.x() <= hi * f.height) out = std::max(out, -p.z());
+    return out;
+  }
+  // The buttocks' furthest point back, level with the hip joints (the gluteal bulge over the
+  // femoral heads and greater trochanters).
+  double buttock() const {
+    return peak_level(0.44, 0.62, [&](double t) { return back_reach(t, -0.12, 0.12); });
+  }
   // The neck: the narrowest level between the shoulders and the head.
   double neck() const {
     double best = 0.0, narrowest = INFINITY;
@@ -281,15 +297,15 @@ struct Slices {
 
 // The landmarks as the evaluation defines them on MakeHuman's base.obj (subjects/landmarks.cpp,
 // after CMU's marker guide), with the joints that rule set takes from MakeHuman's rig estimated
-// from the surface instead: the hip from the crotch, the neck and the clavicles from the neck's
-// narrowest cross-section, the knee at a fixed share of the height. The constants were read off
-// base.obj and the subjects suite's development shapes (their rig against these features); the
-// test half's shapes test them.
+// from the surface instead: the hip level with the buttocks' furthest point back, the neck and the
+// clavicles from the neck's narrowest cross-section, the knee at a fixed share of the height. The
+// constants were read off base.obj and the subjects suite's development shapes (their rig against
+// these features); the test half's shapes test them.
 class Landmarks {
  public:
   Landmarks(const Body& body, const Frame& f) : body_(body), f_(f), slices_{body, f} {
-    crotch_ = slices_.crotch();
     neck_ = slices_.neck();
+    hip_ = slices_.buttock();
   }
 
   std::map<std::string, int> find() const {
@@ -309,7 +325,7 @@ class Landmarks {
     out["STRN"] = at(0.0, y(body_.at(clav)) - 0.105 * H, f_.front, "STRN (xiphoid process)");
     out["C7"] = at(0.0, neck01, -f_.front, "C7 (base of the neck at the back)");
     out["T10"] = at(0.0, 0.70 * H, -f_.front, "T10 (mid back)");
-    const double hip = (crotch_ + 0.0705) * H, hip_x = 0.0628 * H;
+    const double hip = hip_ * H, hip_x = 0.0628 * H;
     const double shoulder_level = (neck_ - 0.07) * H, shoulder_x = 0.1016 * H;
     const double knee = 0.2794 * H;
     for (int s : {1, -1}) {
@@ -389,7 +405,7 @@ class Landmarks {
   const Body& body_;
   const Frame& f_;
   Slices slices_;
-  double crotch_ = 0.0, neck_ = 0.0;
+  double neck_ = 0.0, hip_ = 0.0;
 };
 
 }  // namespace
