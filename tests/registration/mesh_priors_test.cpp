@@ -60,8 +60,8 @@ TriMesh sphere(int n) {
 }  // namespace
 
 // The target is every prior within 25 mm of its landmark; the bounds here are where the
-// rules stand (README): the median, and the worst prior (a waist or knee marker on a shape whose
-// proportions the height fractions miss).
+// rules stand (README): the median, and the worst prior (a knee on a shape whose proportions the
+// height share misses, 57 mm on the old body; 21 mm at most on the median).
 void expect_near_landmarks(const std::string& what, const std::map<std::string, double>& d) {
   std::vector<double> all;
   for (const auto& [name, m] : d) {
@@ -69,7 +69,7 @@ void expect_near_landmarks(const std::string& what, const std::map<std::string, 
     EXPECT_LE(m, 0.060) << what << " " << name << "; all: " << listing(d);
   }
   std::sort(all.begin(), all.end());
-  EXPECT_LE(all[all.size() / 2], 0.030) << what << "; all: " << listing(d);
+  EXPECT_LE(all[all.size() / 2], 0.025) << what << "; all: " << listing(d);
 }
 
 TEST(MeshPriors, FindTheLandmarksOnBaseObjAndItsShapes) {
