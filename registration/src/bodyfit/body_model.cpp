@@ -172,7 +172,13 @@ class Fitter {
       straight.rotation = pm.rotation * *straighten;
       straight = best_turn(straight, slots, o_.straightened_turn_deg);
       const double turned = Eigen::AngleAxisd(straight.rotation * pm.rotation.transpose()).angle();
-      maps_[g] = turn_score(m, slots, 0.0) <= turn_score(straight, slots, turned) ? m : straight;
+      // Judged by the skin alone: the pull to the paper's answers, which tells apart places that
+      // fit alike, is furthest off in the deep bends this choice is for (a crouching shank of
+      // the development half stayed unbent, scored 0.0086 against 0.0087, with 4 times the bent
+      // turn's misfit to the skin).
+      maps_[g] = turn_score(m, slots, 0.0, false) <= turn_score(straight, slots, turned, false)
+                     ? m
+                     : straight;
     } else {
       maps_[g] = worst_residual(m, slots) > o_.turn_search_above ? best_turn(m, slots) : m;
     }
@@ -229,13 +235,14 @@ class Fitter {
   // A turn's score: the markers' squared distances to the surface (capped), a pull towards the
   // paper's answers (so that of the places along a limb that fit alike the nearest wins) and a
   // price on the turn (so that a limb the markers do not turn stays as the template has it).
-  double turn_score(const SegmentSimilarity& m, const std::vector<int>& slots, double angle) const {
+  double turn_score(const SegmentSimilarity& m, const std::vector<int>& slots, double angle,
+                    bool pull = true) const {
     const double cap = 9.0 * o_.robust_scale * o_.robust_scale;
     double s = std::pow(o_.turn_price * angle, 2);
     for (int k : slots) {
       const Vec x = m(in_.z[std::size_t(k)]);
       s += std::min((nearest_q(x) - x).squaredNorm(), cap);
-      if (in_.start[std::size_t(k)] >= 0)
+      if (pull && in_.start[std::size_t(k)] >= 0)
         s += std::min(std::pow(o_.start_pull, 2) * (x - q(in_.start[std::size_t(k)])).squaredNorm(),
                       cap);
     }
