@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <set>
 
+#include "articulated/segment_fit.hpp"
 #include "pgm/error.hpp"
 #include "registration/body_geodesic.hpp"
 #include "registration/synth.hpp"
@@ -113,7 +114,8 @@ TEST(MarkerSet, RejectsBrokenFiles) {
   bad(R"({"parts": [{"name": "a", "markers": ["X"]}], "steps": [["Q"]]})");
   bad(R"({"parts": [{"name": "a", "markers": ["X"]}], "limbs": [["X", "X"]]})");
   // Segments: a parent listed later or unknown, a joint without a parent, an "along" that is
-  // not two markers, a distance without a direction, a weight that is not positive.
+  // not two markers, a distance without a direction, a weight that is not positive, marker
+  // weights not one number per marker or not summing to 1.
   const std::string xyz = R"("parts": [{"name": "a", "markers": ["X", "Y", "Z"]}])";
   bad("{" + xyz + R"(, "segments": [{"name": "s", "parent": "t", "markers": ["X", "Y"]},
                                      {"name": "t", "markers": ["Y", "Z"]}]})");
@@ -123,7 +125,10 @@ TEST(MarkerSet, RejectsBrokenFiles) {
   for (const char* joint :
        {R"({"markers": []})", R"({"markers": ["Z"], "along": ["X"]})",
         R"({"markers": ["Z"], "along": ["X", "X"]})", R"({"markers": ["Z"], "distance": 0.1})",
-        R"({"markers": ["Z"], "weight": 0})", R"({"markers": ["Q"]})"})
+        R"({"markers": ["Z"], "weight": 0})", R"({"markers": ["Q"]})",
+        R"({"markers": ["Y", "Z"], "weights": [2]})",
+        R"({"markers": ["Y", "Z"], "weights": [2, "a"]})",
+        R"({"markers": ["Y", "Z"], "weights": [2, -0.5]})"})
     bad("{" + xyz + R"(, "segments": [)" + parent +
         R"({"name": "s", "parent": "p", "markers": ["X", "Y"], "joint": )" + joint + "}]}");
   try {
@@ -165,6 +170,21 @@ TEST(MarkerSet, SegmentsFormATreeWithJoints) {
   EXPECT_EQ(s.marker(shoulder->to), "STRN");
   EXPECT_GT(shoulder->distance, 0.0);
   EXPECT_LT(shoulder->weight, 1.0);
+  // The elbow from the forearm's markers, for a frame without the elbow marker: FRM is half-way
+  // from the elbow to the wrist, so the elbow is the wrist reflected through it.
+  const auto elbow = seg("left_forearm").joint;
+  ASSERT_TRUE(elbow.has_value());
+  EXPECT_EQ(names(s, elbow->markers), (std::vector<std::string>{"LFRM", "LWRA", "LWRB"}));
+  EXPECT_EQ(elbow->marker_weights, (std::vector<double>{2.0, -0.5, -0.5}));
+  const Eigen::Vector3d frm(0.3, 1.0, 0.0), wra(0.5, 1.05, 0.0), wrb(0.5, 0.95, 0.0);
+  std::vector<const Eigen::Vector3d*> position(s.size(), nullptr);
+  position[std::size_t(s.find("LFRM"))] = &frm;
+  position[std::size_t(s.find("LWRA"))] = &wra;
+  position[std::size_t(s.find("LWRB"))] = &wrb;
+  const auto point = detail::joint_point(*elbow, position, 1.7);
+  ASSERT_TRUE(point.has_value());
+  EXPECT_LT((point->point - Eigen::Vector3d(0.1, 1.0, 0.0)).norm(), 1e-12);  // closed form
+  EXPECT_DOUBLE_EQ(point->weight, 0.3);
 }
 
 TEST(MarkerSet, FineSetSplitsTheLimbsAtTheirJoints) {

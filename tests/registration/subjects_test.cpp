@@ -231,6 +231,39 @@ TEST(BodyFit, FollowsARaisedAndABentArm) {
   }
 }
 
+// The bent arm of the test above without its elbow marker (occluded, as in real trials): the
+// forearm turns about the elbow that the marker set puts where the wrist reflects through FRM.
+// Measured: the five markers 64-173 mm off (the bound leaves room for the sanitizer build's other
+// choices); without that joint the forearm, free, put the four below the elbow 524-755 mm off.
+TEST(BodyFit, FollowsABentArmWithoutItsElbowMarker) {
+  SKIP_WITHOUT_DATA(kRig);
+  const BaseBody& b = base();
+  const auto x = [](double deg) { return Eigen::Vector3d(deg * M_PI / 180.0, 0.0, 0.0); };
+  RegistrationOptions o;
+  o.method = Method::BodyFit;
+  const Registrar reg(b.mesh, b.body, MarkerSet::cmu41(), rough_priors(b, suite_prior_markers(), 3),
+                      o);
+  MarkerPlacement placement;
+  placement.max_missing = 0;
+  const BodyPose pose{{"upperarm01.R", x(-60)}, {"lowerarm01.R", x(-90)}};
+  SubjectFrame f =
+      place_markers(pose_body(b.mesh.V, b.rig, pose), b.body_faces, b.landmarks, placement, 5);
+  const int elbow = f.frame.find("RELB");
+  ASSERT_GE(elbow, 0);
+  f.frame.valid[std::size_t(elbow)] = 0;
+  f.frame.positions.col(elbow).setConstant(std::numeric_limits<double>::quiet_NaN());
+  const Registration r = reg.run(f.frame);
+  std::size_t arm = 0;
+  for (const PlacedMarker& m : r.markers)
+    for (const char* name : {"RUPA", "RFRM", "RWRA", "RWRB", "RFIN"})
+      if (m.name == name) {
+        ++arm;
+        EXPECT_LE((b.mesh.V.row(m.vertex) - b.mesh.V.row(f.truth.at(m.name))).norm(), 0.25)
+            << m.name;
+      }
+  EXPECT_EQ(arm, 5u);
+}
+
 // Bad subjects: one three times the mesh's size is registered all the same (the scale comes from
 // the priors), and one with most markers missing places what it can without trusting a wrong
 // answer.

@@ -32,12 +32,15 @@
 
 namespace registration {
 
-// Where a segment joins its parent when the two share no marker: the mean of `markers`, moved
+// Where a segment joins its parent when the two share no marker, or none that the frame has:
+// the mean of `markers` (or, with `marker_weights`, their affine combination: the elbow when its
+// marker is missing is 2 FRM - (WRA + WRB) / 2, FRM being half-way down the forearm), moved
 // `distance` (a fraction of the body height) along the direction from marker `from` to marker
 // `to` when those are given (the shoulder joint centre below the acromion marker, down the
 // sternum), pulling with `weight` times a shared marker's strength.
 struct SegmentJoint {
   std::vector<int> markers;
+  std::vector<double> marker_weights;  // one per marker, summing to 1; empty: the mean
   int from = -1, to = -1;
   double distance = 0.0;
   double weight = 1.0;
@@ -48,7 +51,7 @@ struct SegmentDef {
   std::vector<int> markers;           // at least two
   std::string bone;                   // the skeleton bone that moves it, or empty
   int parent = -1;                    // index into MarkerSet::segments (listed earlier), or -1
-  std::optional<SegmentJoint> joint;  // with a parent it shares no marker with, or none
+  std::optional<SegmentJoint> joint;  // where the markers it shares with its parent fail, or none
 };
 
 struct BodyPartDef {

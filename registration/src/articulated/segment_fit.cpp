@@ -43,7 +43,10 @@ std::optional<JointPoint> joint_point(const SegmentJoint& joint,
       !present(joint.to))
     return std::nullopt;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
-  for (int m : joint.markers) point += *position[std::size_t(m)] / double(joint.markers.size());
+  for (std::size_t i = 0; i < joint.markers.size(); ++i)
+    point += *position[std::size_t(joint.markers[i])] * (joint.marker_weights.empty()
+                                                             ? 1.0 / double(joint.markers.size())
+                                                             : joint.marker_weights[i]);
   if (joint.from >= 0) {
     const Eigen::Vector3d along =
         *position[std::size_t(joint.to)] - *position[std::size_t(joint.from)];

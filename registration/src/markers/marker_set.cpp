@@ -203,6 +203,20 @@ SegmentJoint MarkerSet::Parser::joint(const json& jj, const std::string& where) 
   for (const json& mj : array_of(jj, "markers", where + " joint"))
     joint.markers.push_back(marker_ref(mj, where + " joint"));
   if (joint.markers.empty()) fail(where + ": a joint needs markers");
+  if (jj.contains("weights")) {
+    const json& wj = jj["weights"];
+    if (!wj.is_array() || wj.size() != joint.markers.size())
+      fail(where + ": joint \"weights\" must be one number per marker");
+    double total = 0.0;
+    for (const json& w : wj) {
+      if (!w.is_number() || !std::isfinite(w.get<double>()))
+        fail(where + ": joint \"weights\" must be numbers");
+      joint.marker_weights.push_back(w.get<double>());
+      total += joint.marker_weights.back();
+    }
+    // An affine combination, so that the point moves with the markers.
+    if (std::abs(total - 1.0) > 1e-9) fail(where + ": joint \"weights\" must sum to 1");
+  }
   if (jj.contains("along")) {
     const json& aj = jj["along"];
     if (!aj.is_array() || aj.size() != 2)
