@@ -1,11 +1,13 @@
 // The body fit's hip joint centre from the waist markers (bodyfit/hip_centre.hpp): Harrington's
-// regression in closed form, and the mirrored front marker when one is missing.
+// regression in closed form, the mirrored front marker when one is missing, and the chest's front
+// direction when both back markers are.
 
 #include "bodyfit/hip_centre.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 
 using registration::detail::hip_centre;
 using registration::detail::hip_from_waist;
@@ -45,6 +47,18 @@ TEST(HipCentre, AMissingFrontMarkerIsMirroredAcrossTheBackMarkers) {
     expect_near(hip_from_waist(nullptr, &kRf, &kLb, &kRb, left), *full, 1e-12);
     // One back marker is enough for the front direction when both front markers are there.
     expect_near(hip_from_waist(&kLf, &kRf, &kLb, nullptr, left), *full, 1e-12);
+  }
+  // Both back markers missing: the chest's front direction stands in for theirs. Level with the
+  // pelvis it gives the same centre; a chest leaning 30 degrees forwards moves it by 2 sin(15)
+  // times the centre's 95 mm from the front markers' midpoint in the sagittal plane.
+  for (bool left : {true, false}) {
+    const auto full = hip_from_waist(&kLf, &kRf, &kLb, &kRb, left);
+    const Vec level(0.0, 0.3, 0.0), leaning(0.0, 0.3 * std::cos(0.5236), -0.3 * std::sin(0.5236));
+    expect_near(hip_from_waist(&kLf, &kRf, nullptr, nullptr, left, &level), *full, 1e-12);
+    const auto leant = hip_from_waist(&kLf, &kRf, nullptr, nullptr, left, &leaning);
+    ASSERT_TRUE(leant);
+    EXPECT_NEAR((*leant - *full).norm(), 2.0 * std::sin(0.2618) * std::hypot(0.04352, 0.0841),
+                1e-6);
   }
   // Not enough markers: nothing, not a guess.
   EXPECT_FALSE(hip_from_waist(&kLf, nullptr, &kLb, nullptr, true));

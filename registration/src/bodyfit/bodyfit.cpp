@@ -62,6 +62,16 @@ FitProblem fit_problem(const CandidateSurface& surface, const MarkerSet& set,
     const int m = set.find(name);
     return m >= 0 ? position[std::size_t(m)] : nullptr;
   };
+  // The chest's front direction, from its back markers to its front ones.
+  const auto mean_of = [&](const char* a, const char* b) -> std::optional<Vec> {
+    const Vec *p = z_of(a), *q = z_of(b);
+    if (p && q) return 0.5 * (*p + *q);
+    if (p || q) return p ? *p : *q;
+    return std::nullopt;
+  };
+  const auto chest_back = mean_of("C7", "T10"), chest_fore = mean_of("CLAV", "STRN");
+  const std::optional<Vec> chest_front =
+      chest_back && chest_fore ? std::optional<Vec>(*chest_fore - *chest_back) : std::nullopt;
   const auto& segments = set.segments();
   in.members.resize(segments.size());
   p.depth.assign(in.z.size(), 0);
@@ -86,9 +96,9 @@ FitProblem fit_problem(const CandidateSurface& surface, const MarkerSet& set,
               detail::joint_point(*segments[g].joint, position, surface.height() / paper.scale))
         in.joints.push_back({int(g), parent, j->point, j->weight});
     } else if (segments[g].name.ends_with("thigh")) {
-      if (const auto hip =
-              detail::hip_from_waist(z_of("LFWT"), z_of("RFWT"), z_of("LBWT"), z_of("RBWT"),
-                                     segments[g].name.starts_with("left")))
+      if (const auto hip = detail::hip_from_waist(
+              z_of("LFWT"), z_of("RFWT"), z_of("LBWT"), z_of("RBWT"),
+              segments[g].name.starts_with("left"), chest_front ? &*chest_front : nullptr))
         in.joints.push_back({int(g), parent, *hip, 1.0});
     }
   }

@@ -21,7 +21,7 @@ std::optional<Vec> hip_centre(const Vec& lfwt, const Vec& rfwt, const Vec& back,
 }
 
 std::optional<Vec> hip_from_waist(const Vec* lf, const Vec* rf, const Vec* lb, const Vec* rb,
-                                  bool left) {
+                                  bool left, const Vec* front) {
   if (!lf != !rf && lb && rb) {
     if ((*lb - *rb).norm() < 1e-9) return std::nullopt;
     const Vec mid = 0.5 * (*lb + *rb), lateral = (*lb - *rb).normalized();
@@ -29,6 +29,8 @@ std::optional<Vec> hip_from_waist(const Vec* lf, const Vec* rf, const Vec* lb, c
     const Vec mirrored = there - 2.0 * (there - mid).dot(lateral) * lateral;
     return lf ? hip_centre(*lf, mirrored, mid, left) : hip_centre(mirrored, *rf, mid, left);
   }
+  if (lf && rf && !lb && !rb && front)
+    return hip_centre(*lf, *rf, 0.5 * (*lf + *rf) - *front, left);
   if (!lf || !rf || (!lb && !rb)) return std::nullopt;
   return hip_centre(*lf, *rf, lb && rb ? Vec(0.5 * (*lb + *rb)) : *(lb ? lb : rb), left);
 }

@@ -16,10 +16,13 @@ std::optional<Eigen::Vector3d> hip_centre(const Eigen::Vector3d& lfwt, const Eig
 
 // The same from the waist markers there are (null: missing): both front ones and a back one or,
 // with one front marker missing and both back ones, that marker as the other's mirror image
-// across the mid-plane between the back markers (a pelvis is near symmetric).
+// across the mid-plane between the back markers (a pelvis is near symmetric). With both back
+// ones missing (a subject sitting back against a chair), `front`, a direction towards the
+// body's front (the chest's, from its back markers to its front ones), stands in for theirs.
 std::optional<Eigen::Vector3d> hip_from_waist(const Eigen::Vector3d* lfwt,
                                               const Eigen::Vector3d* rfwt,
                                               const Eigen::Vector3d* lbwt,
-                                              const Eigen::Vector3d* rbwt, bool left);
+                                              const Eigen::Vector3d* rbwt, bool left,
+                                              const Eigen::Vector3d* front = nullptr);
 
 }  // namespace registration::detail
