@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "fit/procrustes.hpp"
+#include "fit/turn_grid.hpp"
 #include "registration/prior.hpp"
 
 namespace registration::detail {
@@ -161,18 +162,11 @@ Eigen::Matrix3d SegmentFitter::grid_turn(const std::vector<Eigen::Vector3d>& a,
   };
   Eigen::Matrix3d best = parent;
   double best_score = score(parent, 0.0);
-  constexpr int axes = 60;
-  for (int i = 0; i < axes; ++i) {
-    const double zc = 1.0 - (2.0 * i + 1.0) / axes, r = std::sqrt(1.0 - zc * zc);
-    const double phi = i * M_PI * (3.0 - std::sqrt(5.0));  // a Fibonacci sphere
-    const Eigen::Vector3d axis(r * std::cos(phi), r * std::sin(phi), zc);
-    for (int deg = 15; deg < 180; deg += 15) {
-      const double angle = deg * M_PI / 180.0;
-      const Eigen::Matrix3d R = parent * Eigen::AngleAxisd(angle, axis).toRotationMatrix();
-      const double s = score(R, angle);
-      if (s < best_score) best_score = s, best = R;
-    }
-  }
+  for_each_grid_turn(180, [&](const Eigen::Vector3d& axis, double angle) {
+    const Eigen::Matrix3d R = parent * Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+    const double s = score(R, angle);
+    if (s < best_score) best_score = s, best = R;
+  });
   return best;
 }
 

@@ -1,6 +1,7 @@
 #include "body_model.hpp"
 
 #include "fit/procrustes.hpp"
+#include "fit/turn_grid.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -249,24 +250,17 @@ class Fitter {
     return s;
   }
 
-  // The best of `from` and turns from it about 60 axes by 15, 30, ... degrees below max_deg.
+  // The best of `from` and the grid of turns from it below max_deg (fit/turn_grid.hpp).
   SegmentSimilarity best_turn(const SegmentSimilarity& from, const std::vector<int>& slots,
                               int max_deg = 180) const {
     SegmentSimilarity best = from;
     double best_score = turn_score(from, slots, 0.0);
-    constexpr int axes = 60;
-    for (int i = 0; i < axes; ++i) {
-      const double zc = 1.0 - (2.0 * i + 1.0) / axes, r = std::sqrt(1.0 - zc * zc);
-      const double phi = i * M_PI * (3.0 - std::sqrt(5.0));  // a Fibonacci sphere
-      const Vec axis(r * std::cos(phi), r * std::sin(phi), zc);
-      for (int deg = 15; deg < max_deg; deg += 15) {
-        SegmentSimilarity m = from;
-        const double angle = deg * M_PI / 180.0;
-        m.rotation = Mat(Eigen::AngleAxisd(angle, axis)) * from.rotation;
-        const double s = turn_score(m, slots, angle);
-        if (s < best_score) best_score = s, best = m;
-      }
-    }
+    for_each_grid_turn(max_deg, [&](const Vec& axis, double angle) {
+      SegmentSimilarity m = from;
+      m.rotation = Mat(Eigen::AngleAxisd(angle, axis)) * from.rotation;
+      const double s = turn_score(m, slots, angle);
+      if (s < best_score) best_score = s, best = m;
+    });
     return best;
   }
 
