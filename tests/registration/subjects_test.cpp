@@ -264,6 +264,40 @@ TEST(BodyFit, FollowsABentArmWithoutItsElbowMarker) {
   EXPECT_EQ(arm, 5u);
 }
 
+// A deep crouch of the mesh's own shape (hips 90, knees 110 degrees): each shank starts lined up
+// with its thigh unless no turn fits the skin better. Measured, the feet's eight markers over
+// three frames: 182 mm on average (the crouch is still hard); when the choice also weighed the
+// pull to the paper's answers, which a crouch puts far off, shanks stayed unbent: 332 mm.
+TEST(BodyFit, BendsTheShanksOfADeepCrouch) {
+  SKIP_WITHOUT_DATA(kRig);
+  const BaseBody& b = base();
+  const auto x = [](double deg) { return Eigen::Vector3d(deg * M_PI / 180.0, 0.0, 0.0); };
+  RegistrationOptions o;
+  o.method = Method::BodyFit;
+  const Registrar reg(b.mesh, b.body, MarkerSet::cmu41(), rough_priors(b, suite_prior_markers(), 3),
+                      o);
+  MarkerPlacement placement;
+  placement.max_missing = 0;
+  const BodyPose pose{{"upperleg01.L", x(-90)},
+                      {"upperleg01.R", x(-90)},
+                      {"lowerleg01.L", x(110)},
+                      {"lowerleg01.R", x(110)}};
+  double sum = 0.0;
+  int feet = 0;
+  for (unsigned seed : {5u, 6u, 7u}) {
+    const SubjectFrame f =
+        place_markers(pose_body(b.mesh.V, b.rig, pose), b.body_faces, b.landmarks, placement, seed);
+    for (const PlacedMarker& m : reg.run(f.frame).markers)
+      for (const char* name : {"LANK", "LHEE", "LTOE", "LMT5", "RANK", "RHEE", "RTOE", "RMT5"})
+        if (m.name == name) {
+          sum += (b.mesh.V.row(m.vertex) - b.mesh.V.row(f.truth.at(m.name))).norm();
+          ++feet;
+        }
+  }
+  ASSERT_EQ(feet, 24);
+  EXPECT_LE(sum / feet, 0.25);
+}
+
 // Bad subjects: one three times the mesh's size is registered all the same (the scale comes from
 // the priors), and one with most markers missing places what it can without trusting a wrong
 // answer.
