@@ -19,8 +19,9 @@
 // (proximal, joint, distal) marker triples whose bend measures limb flexion (--frame auto);
 // "segments" (optional) are near-rigid groups of markers, a tree of their own listed parents
 // first: each optionally moved by a skeleton bone, joined to its parent at the markers they
-// share (the joint: LELB between upper arm and forearm) or else at its "joint" (optional:
-// {"markers": [...], "along": [from, to], "distance": d, "weight": w}, SegmentJoint). "trunk"
+// share (the joint: LELB between upper arm and forearm) or, where the frame has none of those,
+// at its "joint" (optional: {"markers": [...], "weights": [...], "along": [from, to],
+// "distance": d, "weight": w}, SegmentJoint). "trunk"
 // (optional; default: the root part) are the parts that move together in every pose. Both are for
 // the articulated method (articulated.hpp); the parts tree is the paper's.
 
