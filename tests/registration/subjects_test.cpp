@@ -30,6 +30,30 @@ Eigen::Vector3d at(const std::string& marker) {
   return base().mesh.V.row(base().landmark_vertices().at(marker));
 }
 
+// For the body fit's tests on the mesh's own shape posed by its rig: a turn about x in degrees,
+// the body fit from the 11 rough priors, a frame with every marker, a marker's error (metres).
+Eigen::Vector3d turn_x(double deg) {
+  return Eigen::Vector3d(deg * M_PI / 180.0, 0.0, 0.0);
+}
+const Registrar& body_fit() {
+  static const Registrar reg(base().mesh, base().body, MarkerSet::cmu41(),
+                             rough_priors(base(), suite_prior_markers(), 3), [] {
+                               RegistrationOptions o;
+                               o.method = Method::BodyFit;
+                               return o;
+                             }());
+  return reg;
+}
+SubjectFrame own_shape_frame(const BodyPose& pose, unsigned seed) {
+  MarkerPlacement placement;
+  placement.max_missing = 0;
+  return place_markers(pose_body(base().mesh.V, base().rig, pose), base().body_faces,
+                       base().landmarks, placement, seed);
+}
+double error_of(const PlacedMarker& m, const SubjectFrame& f) {
+  return (base().mesh.V.row(m.vertex) - base().mesh.V.row(f.truth.at(m.name))).norm();
+}
+
 }  // namespace
 
 TEST(Subjects, LandmarksSitWhereTheMarkerGuideSays) {
@@ -202,30 +226,17 @@ TEST(BodyFit, PlacesARealTrialNearItsLandmarks) {
 // on the wrong side of the elbow): 160-681 and 70-446 mm.
 TEST(BodyFit, FollowsARaisedAndABentArm) {
   SKIP_WITHOUT_DATA(kRig);
-  const BaseBody& b = base();
-  const auto x = [](double deg) { return Eigen::Vector3d(deg * M_PI / 180.0, 0.0, 0.0); };
-  const Registrar reg(b.mesh, b.body, MarkerSet::cmu41(), rough_priors(b, suite_prior_markers(), 3),
-                      [] {
-                        RegistrationOptions o;
-                        o.method = Method::BodyFit;
-                        return o;
-                      }());
-  MarkerPlacement placement;
-  placement.max_missing = 0;
   const std::pair<BodyPose, double> cases[] = {
-      {{{"upperarm01.R", x(-100)}, {"lowerarm01.R", x(-15)}}, 0.10},
-      {{{"upperarm01.R", x(-60)}, {"lowerarm01.R", x(-90)}}, 0.20}};
+      {{{"upperarm01.R", turn_x(-100)}, {"lowerarm01.R", turn_x(-15)}}, 0.10},
+      {{{"upperarm01.R", turn_x(-60)}, {"lowerarm01.R", turn_x(-90)}}, 0.20}};
   for (const auto& [pose, bound] : cases) {
-    const SubjectFrame f =
-        place_markers(pose_body(b.mesh.V, b.rig, pose), b.body_faces, b.landmarks, placement, 5);
-    const Registration r = reg.run(f.frame);
+    const SubjectFrame f = own_shape_frame(pose, 5);
     std::size_t arm = 0;
-    for (const PlacedMarker& m : r.markers)
+    for (const PlacedMarker& m : body_fit().run(f.frame).markers)
       for (const char* name : {"RUPA", "RELB", "RFRM", "RWRA", "RWRB", "RFIN"})
         if (m.name == name) {
           ++arm;
-          EXPECT_LE((b.mesh.V.row(m.vertex) - b.mesh.V.row(f.truth.at(m.name))).norm(), bound)
-              << m.name << " (bound " << bound << " m)";
+          EXPECT_LE(error_of(m, f), bound) << m.name << " (bound " << bound << " m)";
         }
     EXPECT_EQ(arm, 6u);
   }
@@ -237,29 +248,18 @@ TEST(BodyFit, FollowsARaisedAndABentArm) {
 // choices); without that joint the forearm, free, put the four below the elbow 524-755 mm off.
 TEST(BodyFit, FollowsABentArmWithoutItsElbowMarker) {
   SKIP_WITHOUT_DATA(kRig);
-  const BaseBody& b = base();
-  const auto x = [](double deg) { return Eigen::Vector3d(deg * M_PI / 180.0, 0.0, 0.0); };
-  RegistrationOptions o;
-  o.method = Method::BodyFit;
-  const Registrar reg(b.mesh, b.body, MarkerSet::cmu41(), rough_priors(b, suite_prior_markers(), 3),
-                      o);
-  MarkerPlacement placement;
-  placement.max_missing = 0;
-  const BodyPose pose{{"upperarm01.R", x(-60)}, {"lowerarm01.R", x(-90)}};
   SubjectFrame f =
-      place_markers(pose_body(b.mesh.V, b.rig, pose), b.body_faces, b.landmarks, placement, 5);
+      own_shape_frame({{"upperarm01.R", turn_x(-60)}, {"lowerarm01.R", turn_x(-90)}}, 5);
   const int elbow = f.frame.find("RELB");
   ASSERT_GE(elbow, 0);
   f.frame.valid[std::size_t(elbow)] = 0;
   f.frame.positions.col(elbow).setConstant(std::numeric_limits<double>::quiet_NaN());
-  const Registration r = reg.run(f.frame);
   std::size_t arm = 0;
-  for (const PlacedMarker& m : r.markers)
+  for (const PlacedMarker& m : body_fit().run(f.frame).markers)
     for (const char* name : {"RUPA", "RFRM", "RWRA", "RWRB", "RFIN"})
       if (m.name == name) {
         ++arm;
-        EXPECT_LE((b.mesh.V.row(m.vertex) - b.mesh.V.row(f.truth.at(m.name))).norm(), 0.25)
-            << m.name;
+        EXPECT_LE(error_of(m, f), 0.25) << m.name;
       }
   EXPECT_EQ(arm, 5u);
 }
@@ -270,29 +270,17 @@ TEST(BodyFit, FollowsABentArmWithoutItsElbowMarker) {
 // pull to the paper's answers, which a crouch puts far off, shanks stayed unbent: 332 mm.
 TEST(BodyFit, BendsTheShanksOfADeepCrouch) {
   SKIP_WITHOUT_DATA(kRig);
-  const BaseBody& b = base();
-  const auto x = [](double deg) { return Eigen::Vector3d(deg * M_PI / 180.0, 0.0, 0.0); };
-  RegistrationOptions o;
-  o.method = Method::BodyFit;
-  const Registrar reg(b.mesh, b.body, MarkerSet::cmu41(), rough_priors(b, suite_prior_markers(), 3),
-                      o);
-  MarkerPlacement placement;
-  placement.max_missing = 0;
-  const BodyPose pose{{"upperleg01.L", x(-90)},
-                      {"upperleg01.R", x(-90)},
-                      {"lowerleg01.L", x(110)},
-                      {"lowerleg01.R", x(110)}};
+  const BodyPose pose{{"upperleg01.L", turn_x(-90)},
+                      {"upperleg01.R", turn_x(-90)},
+                      {"lowerleg01.L", turn_x(110)},
+                      {"lowerleg01.R", turn_x(110)}};
   double sum = 0.0;
   int feet = 0;
   for (unsigned seed : {5u, 6u, 7u}) {
-    const SubjectFrame f =
-        place_markers(pose_body(b.mesh.V, b.rig, pose), b.body_faces, b.landmarks, placement, seed);
-    for (const PlacedMarker& m : reg.run(f.frame).markers)
+    const SubjectFrame f = own_shape_frame(pose, seed);
+    for (const PlacedMarker& m : body_fit().run(f.frame).markers)
       for (const char* name : {"LANK", "LHEE", "LTOE", "LMT5", "RANK", "RHEE", "RTOE", "RMT5"})
-        if (m.name == name) {
-          sum += (b.mesh.V.row(m.vertex) - b.mesh.V.row(f.truth.at(m.name))).norm();
-          ++feet;
-        }
+        if (m.name == name) sum += error_of(m, f), ++feet;
   }
   ASSERT_EQ(feet, 24);
   EXPECT_LE(sum / feet, 0.25);
