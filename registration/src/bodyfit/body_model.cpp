@@ -177,9 +177,7 @@ class Fitter {
       // fit alike, is furthest off in the deep bends this choice is for (a crouching shank of
       // the development half stayed unbent, scored 0.0086 against 0.0087, with 4 times the bent
       // turn's misfit to the skin).
-      maps_[g] = turn_score(m, slots, 0.0, false) <= turn_score(straight, slots, turned, false)
-                     ? m
-                     : straight;
+      maps_[g] = skin_score(m, slots, 0.0) <= skin_score(straight, slots, turned) ? m : straight;
     } else {
       maps_[g] = worst_residual(m, slots) > o_.turn_search_above ? best_turn(m, slots) : m;
     }
@@ -187,13 +185,12 @@ class Fitter {
 
   // The mean frame point of segment g's joints with its parent or (`distal`) with its children.
   std::optional<Vec> joint_mean(std::size_t g, bool distal) const {
-    std::vector<const Vec*> points;
+    Vec sum = Vec::Zero();
+    int n = 0;
     for (const FitJoint& j : in_.joints)
-      if ((distal ? j.parent : j.segment) == int(g)) points.push_back(&j.point);
-    if (points.empty()) return std::nullopt;
-    Vec mean = Vec::Zero();
-    for (const Vec* p : points) mean += *p / double(points.size());
-    return mean;
+      if ((distal ? j.parent : j.segment) == int(g)) sum += j.point, ++n;
+    if (n == 0) return std::nullopt;
+    return Vec(sum / n);
   }
 
   // For an inner segment of a limb, one with joints both to its parent and to a child (a shank,
@@ -233,19 +230,26 @@ class Fitter {
     return worst;
   }
 
-  // A turn's score: the markers' squared distances to the surface (capped), a pull towards the
-  // paper's answers (so that of the places along a limb that fit alike the nearest wins) and a
-  // price on the turn (so that a limb the markers do not turn stays as the template has it).
-  double turn_score(const SegmentSimilarity& m, const std::vector<int>& slots, double angle,
-                    bool pull = true) const {
+  // A turn's score: its skin score plus a pull towards the paper's answers (so that of the places
+  // along a limb that fit alike the nearest wins).
+  double turn_score(const SegmentSimilarity& m, const std::vector<int>& slots, double angle) const {
+    const double cap = 9.0 * o_.robust_scale * o_.robust_scale;
+    double s = skin_score(m, slots, angle);
+    for (int k : slots)
+      if (in_.start[std::size_t(k)] >= 0)
+        s += std::min(std::pow(o_.start_pull, 2) *
+                          (m(in_.z[std::size_t(k)]) - q(in_.start[std::size_t(k)])).squaredNorm(),
+                      cap);
+    return s;
+  }
+  // The markers' squared distances to the surface (capped) and a price on the turn (so that a
+  // limb the markers do not turn stays as the template has it).
+  double skin_score(const SegmentSimilarity& m, const std::vector<int>& slots, double angle) const {
     const double cap = 9.0 * o_.robust_scale * o_.robust_scale;
     double s = std::pow(o_.turn_price * angle, 2);
     for (int k : slots) {
       const Vec x = m(in_.z[std::size_t(k)]);
       s += std::min((nearest_q(x) - x).squaredNorm(), cap);
-      if (pull && in_.start[std::size_t(k)] >= 0)
-        s += std::min(std::pow(o_.start_pull, 2) * (x - q(in_.start[std::size_t(k)])).squaredNorm(),
-                      cap);
     }
     return s;
   }
