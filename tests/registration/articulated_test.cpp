@@ -58,17 +58,18 @@ struct FitWorld {
       z.push_back(frame.positions.col(frame.find(set.marker(int(m)))));
       truth.push_back(Q.row(body.marker_vertex.at(set.marker(int(m)))).transpose());
     }
-    for (const SegmentDef& seg : set.segments()) {
+    std::vector<const Eigen::Vector3d*> position;
+    for (const auto& p : z) position.push_back(&p);
+    for (std::size_t g = 0; g < set.segments().size(); ++g) {
+      const SegmentDef& seg = set.segments()[g];
       members.push_back(seg.markers);
       bones.push_back(with_bones ? &rotations.at(seg.bone) : nullptr);
-      std::vector<const Eigen::Vector3d*> position;
-      for (const auto& p : z) position.push_back(&p);
       std::optional<detail::JointPoint> joint;
       // Estimated joint centres (a marker moved "along" a direction, the shoulders) are left
       // out: the generator's skinning moves the acromion marker with the arm, so they are only
       // near the truth, and these tests check the exact model.
       if (seg.joint && seg.joint->from < 0)
-        joint = detail::joint_point(*seg.joint, position, subject.height);
+        joint = detail::stand_in_joint(set, g, position, subject.height);
       joints.push_back(joint);
     }
   }

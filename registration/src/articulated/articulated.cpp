@@ -106,17 +106,9 @@ std::vector<FitSegment> fit_segments(const MarkerSet& set, const Placed& placed,
       seg.bone = &bone_rotation(*bones, def.bone, "segment " + def.name);
     out.push_back(std::move(seg));
   }
-  // Joint points after every bone is known, so that a missing bone is the first error; only
-  // where no marker the segment shares with its parent is in the frame.
-  for (std::size_t g = 0; g < out.size(); ++g) {
-    const SegmentDef& def = set.segments()[g];
-    if (!def.joint || def.parent < 0) continue;
-    const auto& pm = set.segments()[std::size_t(def.parent)].markers;
-    const bool shared = std::any_of(def.markers.begin(), def.markers.end(), [&](int m) {
-      return position[std::size_t(m)] && std::find(pm.begin(), pm.end(), m) != pm.end();
-    });
-    if (!shared) out[g].joint = detail::joint_point(*def.joint, position, height);
-  }
+  // Joint points after every bone is known, so that a missing bone is the first error.
+  for (std::size_t g = 0; g < out.size(); ++g)
+    out[g].joint = detail::stand_in_joint(set, g, position, height);
   return out;
 }
 

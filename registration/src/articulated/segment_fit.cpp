@@ -56,6 +56,18 @@ std::optional<JointPoint> joint_point(const SegmentJoint& joint,
   return JointPoint{point, joint.weight};
 }
 
+std::optional<JointPoint> stand_in_joint(const MarkerSet& set, std::size_t g,
+                                         const std::vector<const Eigen::Vector3d*>& position,
+                                         double height) {
+  const SegmentDef& def = set.segments()[g];
+  if (!def.joint || def.parent < 0) return std::nullopt;
+  const auto& pm = set.segments()[std::size_t(def.parent)].markers;
+  for (int m : def.markers)
+    if (position[std::size_t(m)] && std::find(pm.begin(), pm.end(), m) != pm.end())
+      return std::nullopt;
+  return joint_point(*def.joint, position, height);
+}
+
 // The segments being fitted, their maps and the joints between them.
 struct SegmentFitter::Active {
   std::vector<int> seg;          // segment indices

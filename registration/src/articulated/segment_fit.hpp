@@ -37,6 +37,13 @@ std::optional<JointPoint> joint_point(const SegmentJoint& joint,
                                       const std::vector<const Eigen::Vector3d*>& position,
                                       double height);
 
+// Segment g's stand-in joint: its SegmentJoint's point where the frame has none of the markers
+// the segment shares with its parent (position: per marker of `set`, nullptr when absent);
+// nullopt where one of them is there, or without a joint or its markers.
+std::optional<JointPoint> stand_in_joint(const MarkerSet& set, std::size_t g,
+                                         const std::vector<const Eigen::Vector3d*>& position,
+                                         double height);
+
 // One segment as the fitter sees it.
 struct FitSegment {
   int parent = -1;           // index of the parent segment (listed earlier), or -1

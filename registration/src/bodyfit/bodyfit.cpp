@@ -91,10 +91,8 @@ FitProblem fit_problem(const CandidateSurface& surface, const MarkerSet& set,
       if (position[std::size_t(m)] && std::find(pm.begin(), pm.end(), m) != pm.end())
         in.joints.push_back({int(g), parent, *position[std::size_t(m)], 1.0});
     if (in.joints.size() > before) continue;
-    if (segments[g].joint) {
-      if (const auto j =
-              detail::joint_point(*segments[g].joint, position, surface.height() / paper.scale))
-        in.joints.push_back({int(g), parent, j->point, j->weight});
+    if (const auto j = detail::stand_in_joint(set, g, position, surface.height() / paper.scale)) {
+      in.joints.push_back({int(g), parent, j->point, j->weight});
     } else if (segments[g].name.ends_with("thigh")) {
       if (const auto hip = detail::hip_from_waist(
               z_of("LFWT"), z_of("RFWT"), z_of("LBWT"), z_of("RBWT"),
