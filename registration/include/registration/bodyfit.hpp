@@ -18,9 +18,8 @@
 // averaged (the looser one only says where the markers do not pin the body); the answer is the
 // exact max-product MRF of eq. 1 around the fitted marker points and eq. 2 with the fitted
 // body's distances between markers that share a segment, on their minimum spanning tree. A
-// marker's confidence
-// comes from its misfit, its segments' joint gaps, how far the fits disagree about it, how far
-// it moved from the paper's answer and how far down the body tree it hangs.
+// marker's confidence comes from its misfit, its segments' joint gaps, how far the fits disagree
+// about it, how far it moved from the paper's answer and how far down the body tree it hangs.
 
 #include "registration/paper.hpp"
 
