@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 
@@ -70,6 +71,8 @@ void expect_near_landmarks(const std::string& what, const std::map<std::string, 
   }
   std::sort(all.begin(), all.end());
   EXPECT_LE(all[all.size() / 2], 0.025) << what << "; all: " << listing(d);
+  // The README's table comes from these lines (mm).
+  std::printf("[ priors   ] %s: %s\n", what.c_str(), listing(d).c_str());
 }
 
 TEST(MeshPriors, FindTheLandmarksOnBaseObjAndItsShapes) {
