@@ -187,11 +187,15 @@ pgm::PairwiseMRF marker_tree_model(int n) {
   return mrf;
 }
 
-void BM_TreeBP(benchmark::State& state, pgm::Semiring semiring, pgm::MessageKernel kernel, int n) {
+// `relative_only`: without the default absolute tolerance (tree_bp.hpp), as before issue 13's
+// weighted pruning: the baseline the default is measured against in the same run.
+void BM_TreeBP(benchmark::State& state, pgm::Semiring semiring, pgm::MessageKernel kernel, int n,
+               bool relative_only = false) {
   const BodySample& b = body();
   const auto mrf = marker_tree_model(n);
   pgm::TreeBPOptions options;
   options.messages.kernel = kernel;
+  if (relative_only) options.messages.sum_absolute_tolerance = 0.0;
   options.root =
       int(std::find(b.marker_names.begin(), b.marker_names.end(), "CLAV") - b.marker_names.begin());
   std::string ran;
@@ -362,6 +366,12 @@ int register_message_benchmarks() {
         timed(benchmark::RegisterBenchmark(
             name.c_str(), [s, k, n](benchmark::State& st) { BM_TreeBP(st, s, k, n); }));
       }
+  }
+  for (int n : kSizes) {
+    const std::string name = "BM_TreeBP/sum/auto_relative_only/" + std::to_string(n);
+    timed(benchmark::RegisterBenchmark(name.c_str(), [n](benchmark::State& st) {
+      BM_TreeBP(st, pgm::Semiring::Sum, pgm::MessageKernel::Auto, n, true);
+    }));
   }
   const int n = kMaxStates;
   // A fixed count: the 2.3 GB array takes seconds to first-touch, once per run of the function.

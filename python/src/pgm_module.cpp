@@ -362,7 +362,8 @@ void bind_pgm(py::module_& m) {
           [](pgm::MessageOptions& o, const std::string& k) {
             o.kernel = pgm::message_kernel_from_string(k);
           })
-      .def_readwrite("sum_tolerance", &pgm::MessageOptions::sum_tolerance);
+      .def_readwrite("sum_tolerance", &pgm::MessageOptions::sum_tolerance)
+      .def_readwrite("sum_absolute_tolerance", &pgm::MessageOptions::sum_absolute_tolerance);
   py::class_<pgm::TreeBPOptions>(m, "TreeBPOptions")
       .def(py::init<>())
       .def_readwrite("messages", &pgm::TreeBPOptions::messages)

@@ -120,11 +120,11 @@ class CheckedPotential final : public pgm::PairwisePotential {
                              std::span<double> out,
                              const pgm::MessageOptions& options) const override {
     const pgm::MessageKernel ran = inner_->message(dir, semiring, in, out, options);
-    const std::string problem = check(dir, semiring, in, out, options.sum_tolerance);
+    const std::string problem = check(dir, semiring, in, out, options);
     const std::lock_guard<std::mutex> lock(mutex_);
     if (!problem.empty()) problems_.push_back(problem);
     records_.push_back({dir, {in.begin(), in.end()}, {out.begin(), out.end()}});
-    checked_ += targets_.size() + 1;
+    checked_ += targets_.size() + 2;
     return ran;
   }
 
@@ -144,14 +144,28 @@ class CheckedPotential final : public pgm::PairwisePotential {
                                           : log_sum_exp(terms);
   }
 
-  // An empty string when every checked target agrees; otherwise what went wrong first.
+  // An empty string when every checked target agrees; otherwise what went wrong first. Under
+  // Sum with an absolute tolerance the guarantee is the weighted one of potentials.hpp, checked
+  // against a lower bound of the largest weighted entry (the kernel's own), so never too loosely.
   std::string check(pgm::Direction dir, pgm::Semiring semiring, std::span<const double> in,
-                    std::span<const double> out, double tol) const {
-    const auto best = int(std::max_element(out.begin(), out.end()) - out.begin());
+                    std::span<const double> out, const pgm::MessageOptions& options) const {
+    const double tol = options.sum_tolerance;
+    const double abs_tol = semiring == pgm::Semiring::Sum ? options.sum_absolute_tolerance : 0.0;
+    auto weight = [&](int t) {
+      return options.target_weights.empty() ? 0.0 : options.target_weights[std::size_t(t)];
+    };
+    int best = 0, heaviest = 0;
+    for (int t = 0; t < int(out.size()); ++t) {
+      if (out[std::size_t(t)] > out[std::size_t(best)]) best = t;
+      if (weight(t) + out[std::size_t(t)] > weight(heaviest) + out[std::size_t(heaviest)])
+        heaviest = t;
+    }
+    const double top = weight(heaviest) + out[std::size_t(heaviest)];
     std::vector<int> targets;
     for (int t : targets_)
       if (t < int(out.size())) targets.push_back(t);
     targets.push_back(best);
+    targets.push_back(heaviest);
     // The oracle is the slow part (every source per target): one target per thread.
     std::vector<double> exact(targets.size());
 #pragma omp parallel for schedule(dynamic)
@@ -160,12 +174,16 @@ class CheckedPotential final : public pgm::PairwisePotential {
     for (std::size_t k = 0; k < targets.size(); ++k) {
       const double got = out[std::size_t(targets[k])], want = exact[k];
       const double scale = std::max(1.0, std::abs(want));
-      bool ok = std::isfinite(got);
+      const double w = weight(targets[k]);
+      // The share of the exact entry the kernel may drop.
+      const double allowed = tol + abs_tol * std::exp(top - w - want);
+      bool ok;
       if (semiring == pgm::Semiring::Max)
-        ok = ok && std::abs(got - want) <= kMaxRelTol * scale;
-      else
-        ok = ok && got <= want + kRoundingRel * scale &&
-             got >= want + std::log1p(-tol) - kRoundingRel * scale;
+        ok = std::isfinite(got) && std::abs(got - want) <= kMaxRelTol * scale;
+      else  // -inf only where the kernel may drop every term
+        ok = got <= want + kRoundingRel * scale &&
+             (w == -INFINITY || allowed >= 1.0 ||
+              got >= want + std::log1p(-allowed) - kRoundingRel * scale);
       if (!ok) {
         std::ostringstream s;
         s.precision(17);
@@ -285,7 +303,7 @@ void check_run(const LargeTree& lt, const pgm::InferenceResult& r) {
       EXPECT_LE(worst, 1e-12) << "edge " << e << ": the input is not the other messages";
     }
   }
-  EXPECT_EQ(checked, lt.edge_psi.size() * 2 * (kSampledTargets + 1));
+  EXPECT_EQ(checked, lt.edge_psi.size() * 2 * (kSampledTargets + 2));
 
   for (int v = 0; v < kVars; ++v) {
     const auto& belief = r.beliefs[std::size_t(v)];
@@ -352,13 +370,30 @@ TEST(LargeTree, CheckerFlagsMessagesOutsideTheGuarantee) {
   }
 }
 
+// Both the default run, whose kernels drop what weighs below 1e-5 of each message's largest
+// weighted entry, and a run with the relative tolerance alone: each message checked against the
+// reference, and the two runs' marginals within 1e-6 of each other (the bound; measured
+// 3e-10) and log Z within 1e-6 (measured 4e-8).
 TEST(LargeTree, SumProductAt24000StatesMatchesTheReference) {
-  LargeTree lt = make_large_tree();
-  const auto r = pgm::tree_bp(lt.mrf, {}, pgm::Semiring::Sum);
-  check_run(lt, r);
+  LargeTree pruned = make_large_tree();
+  const auto r = pgm::tree_bp(pruned.mrf, {}, pgm::Semiring::Sum);
+  check_run(pruned, r);
   EXPECT_TRUE(std::isfinite(r.log_z));
   // Every message took an accelerated kernel (auto picks by size: not the reference).
   EXPECT_EQ(r.kernels.count("reference"), 0u);
+
+  LargeTree full = make_large_tree();
+  pgm::TreeBPOptions relative_only;
+  relative_only.messages.sum_absolute_tolerance = 0.0;
+  const auto f = pgm::tree_bp(full.mrf, {}, pgm::Semiring::Sum, relative_only);
+  check_run(full, f);
+  double worst = 0.0;
+  for (int v = 0; v < kVars; ++v)
+    for (int x = 0; x < kStates; ++x)
+      worst = std::max(worst, std::abs(r.beliefs[std::size_t(v)][std::size_t(x)] -
+                                       f.beliefs[std::size_t(v)][std::size_t(x)]));
+  EXPECT_LE(worst, 1e-6);
+  EXPECT_NEAR(r.log_z, f.log_z, 1e-6);
 }
 
 TEST(LargeTree, MaxProductAt24000StatesMatchesTheReference) {

@@ -341,6 +341,69 @@ TEST(DistancePotential, SpatialMatchesReferenceOnGaussianUnaries) {
   }
 }
 
+// With an absolute tolerance and target weights (what the receiver multiplies each entry by),
+// the spatial kernel may drop what weighs little: in linear terms, at every target,
+//     exp(w_t) (exact_t - out_t) <= tol exp(w_t) exact_t + abs max exp(w) exact,
+// out_t never above exact_t, a target of weight -inf left at -inf or its value. Checked at every
+// target against the reference, for weights peaked like a neighbour's belief and for none; the
+// answer is the same on one thread and two, and it does skip work (some entries move).
+TEST(DistancePotential, SpatialSumKeepsTheWeightedAbsoluteGuarantee) {
+  std::mt19937 rng(21);
+  const Points body = body_points(2500, rng);
+  const DistancePotential psi(body, body, kBody);
+  const std::vector<double> in = peaked_message(body, 17, 0.05);
+  const auto exact = reference(psi, Direction::RowToCol, Semiring::Sum, in);
+  std::vector<double> peaked = peaked_message(body, 900, 0.08);
+  for (std::size_t t = 0; t < peaked.size(); t += 7) peaked[t] = -INFINITY;
+  const double tol = 1e-6, abs_tol = 1e-6;
+  const std::vector<double>* weightings[] = {&peaked, nullptr};
+  for (const std::vector<double>* w : weightings) {
+    SCOPED_TRACE(w ? "peaked weights" : "no weights");
+    MessageOptions opt;
+    opt.kernel = MessageKernel::Spatial;
+    opt.sum_tolerance = tol;
+    opt.sum_absolute_tolerance = abs_tol;
+    if (w) opt.target_weights = *w;
+    auto weight = [&](std::size_t t) { return w ? (*w)[t] : 0.0; };
+    double top = -INFINITY;  // the largest weighted exact entry
+    for (std::size_t t = 0; t < exact.size(); ++t) top = std::max(top, weight(t) + exact[t]);
+    std::vector<double> out(body.size());
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    psi.message(Direction::RowToCol, Semiring::Sum, in, out, opt);
+    std::vector<double> two(body.size());
+    omp_set_num_threads(2);
+    psi.message(Direction::RowToCol, Semiring::Sum, in, two, opt);
+    omp_set_num_threads(threads);
+    EXPECT_EQ(out, two);
+    std::size_t moved = 0;
+    for (std::size_t t = 0; t < out.size(); ++t) {
+      const double slack = kRounding * std::max(1.0, std::abs(exact[t]));
+      EXPECT_LE(out[t], exact[t] + slack) << "target " << t;
+      if (weight(t) == -INFINITY) continue;
+      // exp(out - exact) >= 1 - tol - abs exp(top - w - exact), up to rounding.
+      const double allowed = tol + abs_tol * std::exp(top - weight(t) - exact[t]);
+      if (allowed < 1.0) {
+        EXPECT_GE(out[t], exact[t] + std::log1p(-allowed) - slack) << "target " << t;
+      }
+      if (out[t] < exact[t] + std::log1p(-tol) - slack) ++moved;
+    }
+    EXPECT_GT(moved, 0u) << "nothing was dropped: the test would not see a wrong floor";
+  }
+  // Weights of the wrong length, NaN or +inf, and a negative tolerance are refused.
+  MessageOptions bad;
+  bad.sum_absolute_tolerance = 1e-6;
+  std::vector<double> out(body.size()), short_weights(10, 0.0), nan_weights(body.size(), 0.0);
+  nan_weights[3] = NAN;
+  for (const std::vector<double>* w : {&short_weights, &nan_weights}) {
+    bad.target_weights = *w;
+    EXPECT_THROW(psi.message(Direction::RowToCol, Semiring::Sum, in, out, bad), ModelError);
+  }
+  bad.target_weights = {};
+  bad.sum_absolute_tolerance = -1.0;
+  EXPECT_THROW(psi.message(Direction::RowToCol, Semiring::Sum, in, out, bad), ModelError);
+}
+
 // Inputs that defeat the kernel's smooth-message bounds: only a small patch live (leaves partly
 // dead), values so large that fitting a plane to them overflows, points on a line and on a plane
 // (flat leaf frames), and targets on top of sources (distance 0).
@@ -511,6 +574,7 @@ void expect_same_bp(const PairwiseMRF& mrf, std::initializer_list<MessageKernel>
       SCOPED_TRACE(to_string(k));
       TreeBPOptions opt;
       opt.messages.kernel = k;
+      opt.messages.sum_absolute_tolerance = 0.0;
       const InferenceResult got = tree_bp(mrf, ev, sr, opt);
       ASSERT_EQ(got.beliefs.size(), ref.beliefs.size());
       // Each sum message is within 1e-6 relative of exact; over a 5-chain beliefs move by a few
@@ -523,6 +587,17 @@ void expect_same_bp(const PairwiseMRF& mrf, std::initializer_list<MessageKernel>
       if (sr == Semiring::Max) {
         EXPECT_EQ(got.map, ref.map);
       }
+      // The default also drops what weighs below 1e-5 of each message's largest weighted entry:
+      // every marginal within 1e-6 of the reference's (the bound), and log Z too.
+      TreeBPOptions pruned;
+      pruned.messages.kernel = k;
+      const InferenceResult p = tree_bp(mrf, ev, sr, pruned);
+      double worst = 0.0;
+      for (std::size_t v = 0; v < ref.beliefs.size(); ++v)
+        for (std::size_t s = 0; s < ref.beliefs[v].size(); ++s)
+          worst = std::max(worst, std::abs(p.beliefs[v][s] - ref.beliefs[v][s]));
+      EXPECT_LE(worst, 1e-6);
+      EXPECT_NEAR(p.log_z, ref.log_z, 1e-5);
     }
   }
 }

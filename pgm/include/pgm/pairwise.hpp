@@ -30,6 +30,13 @@ struct MessageOptions {
   // Sum-product kernels that skip work may drop contributions whose total is below this fraction
   // of the message entry they belong to. Max-product kernels are always exact.
   double sum_tolerance = 1e-6;
+  // Sum-product kernels that skip work may also drop, from each entry t, terms whose total
+  // weighted by exp(target_weights[t]) is below this fraction of the largest weighted entry
+  // (0: off). The receiver's other factors make good weights: what it multiplies the entry by.
+  double sum_absolute_tolerance = 0.0;
+  // Log weights, one per target state, or empty (all 0). A target of weight -inf is not needed:
+  // kernels may leave it at -inf.
+  std::span<const double> target_weights;
 };
 
 class PairwisePotential {

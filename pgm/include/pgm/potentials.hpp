@@ -18,6 +18,12 @@
 //     is at most tol times the exact sum (plus terms below exp(-700) of the largest), so
 //         out_exact + log(1 - tol) <= out <= out_exact      up to rounding (~1e-13 relative),
 //     an absolute error of at most ~tol in log space. tol = 0 keeps every term.
+//     The spatial kernel also takes options.sum_absolute_tolerance = abs > 0 with the log weights
+//     w = options.target_weights (all 0 when empty): then, in linear terms,
+//         exp(w_t) (exact_t - out_t) <= tol exp(w_t) exact_t + abs max_t' exp(w_t') exact_t',
+//     and out_t <= exact_t: a target whose weighted value is far below the largest costs little
+//     or nothing (its max term, or -inf where its weight is -inf). The largest weighted entry is
+//     bounded from below by a few targets' exact max terms, so the floor is never too high.
 // Sources with in[s] = -inf cost nothing; with at most 16 live sources (hard evidence) every
 // kernel costs O(live x targets). Each target is computed by one thread in a fixed order, so
 // results do not depend on the number of OpenMP threads. Scratch per call is O(states).

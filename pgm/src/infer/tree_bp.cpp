@@ -74,6 +74,19 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
     f2v[e].assign(c, 0.0);
   }
   detail::KernelCounts kernels;
+  // Under Sum with an absolute tolerance, a message to a variable is weighted by what the
+  // variable multiplies it by, as far as it is known: its unary and its other messages so far
+  // (0 until computed). The distribute pass thus weights by the rest of the belief.
+  std::vector<double> weights;
+  auto weighted = [&](int e, const MessageOptions& base) {
+    MessageOptions o = base;
+    if (semiring != Semiring::Sum || !(base.sum_absolute_tolerance > 0.0)) return o;
+    const int v = g.edge_var[std::size_t(e)];
+    weights.resize(std::size_t(g.cards[std::size_t(v)]));
+    detail::variable_sum(g, v, f2v, e, weights);
+    o.target_weights = weights;
+    return o;
+  };
   std::vector<double> component_log_shift(component_start.size(), 0.0);
   std::size_t comp = component_start.size();
 
@@ -88,8 +101,8 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
       detail::variable_sum(g, n.var, f2v, n.parent_edge, v2f[pe]);
       shift = detail::normalise_log(v2f[pe], semiring);
     } else {
-      detail::factor_to_variable(g, n.parent_edge, v2f, semiring, options.messages, f2v[pe],
-                                 kernels);
+      detail::factor_to_variable(g, n.parent_edge, v2f, semiring,
+                                 weighted(n.parent_edge, options.messages), f2v[pe], kernels);
       shift = detail::normalise_log(f2v[pe], semiring);
     }
     if (shift == kNegInf) detail::throw_zero_probability(evidence);
@@ -107,8 +120,8 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
     } else {
       for (int e : g.factors[std::size_t(n.factor)].edges) {
         if (e == n.parent_edge) continue;
-        detail::factor_to_variable(g, e, v2f, semiring, options.messages, f2v[std::size_t(e)],
-                                   kernels);
+        detail::factor_to_variable(g, e, v2f, semiring, weighted(e, options.messages),
+                                   f2v[std::size_t(e)], kernels);
         detail::normalise_log(f2v[std::size_t(e)], semiring);
       }
     }

@@ -76,6 +76,7 @@ MessageKernel DistancePotential::message(Direction dir, Semiring semiring,
                                          std::span<const double> in, std::span<double> out,
                                          const MessageOptions& options) const {
   detail::check_message_sizes(*this, dir, in, out);
+  detail::check_target_weights(options, out.size());
   const bool forward = dir == Direction::RowToCol;
   const detail::PointTree& src = forward ? *rows_ : *cols_;
   const detail::PointTree& dst = forward ? *cols_ : *rows_;
@@ -88,7 +89,8 @@ MessageKernel DistancePotential::message(Direction dir, Semiring semiring,
       detail::dense_simd_message(src, dst, profile_, semiring, in, out, {}, options.sum_tolerance);
       break;
     case MessageKernel::Spatial:
-      detail::spatial_message(src, dst, profile_, semiring, in, out, {}, options.sum_tolerance);
+      detail::spatial_message(src, dst, profile_, semiring, in, out, {}, options.sum_tolerance,
+                              options.sum_absolute_tolerance, options.target_weights);
       break;
     default:
       detail::throw_unsupported(*this, kernel);

@@ -55,12 +55,14 @@ inline double point_distance(double px, double py, double pz, double qx, double 
 }
 
 // The kernels: out[t] over the target states of `dst` from the source states of `src` (both
-// kernels handle any number of live sources; argmax may be empty).
+// kernels handle any number of live sources; argmax may be empty). The spatial kernel takes
+// MessageOptions' sum_absolute_tolerance and target_weights.
 void dense_simd_message(const PointTree& src, const PointTree& dst, const GaussianProfile& f,
                         Semiring semiring, std::span<const double> in, std::span<double> out,
                         std::span<int> argmax, double sum_tolerance);
 void spatial_message(const PointTree& src, const PointTree& dst, const GaussianProfile& f,
                      Semiring semiring, std::span<const double> in, std::span<double> out,
-                     std::span<int> argmax, double sum_tolerance);
+                     std::span<int> argmax, double sum_tolerance, double absolute_tolerance = 0.0,
+                     std::span<const double> weights = {});
 
 }  // namespace pgm::detail

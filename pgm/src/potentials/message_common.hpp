@@ -33,6 +33,20 @@ inline void check_message_sizes(const PairwisePotential& psi, Direction dir,
                      psi.name() + " potential");
 }
 
+// Target weights are one per target, each finite or -inf; the absolute tolerance finite, >= 0.
+inline void check_target_weights(const MessageOptions& options, std::size_t targets) {
+  if (!(options.sum_absolute_tolerance >= 0.0) || !std::isfinite(options.sum_absolute_tolerance))
+    throw ModelError("the sum absolute tolerance must be finite and not negative");
+  const auto& w = options.target_weights;
+  if (w.empty()) return;
+  if (w.size() != targets)
+    throw ModelError("message target weights: " + std::to_string(w.size()) + " for " +
+                     std::to_string(targets) + " target states");
+  for (std::size_t t = 0; t < w.size(); ++t)
+    if (std::isnan(w[t]) || w[t] == INFINITY)
+      throw ModelError("message target weight " + std::to_string(t) + " is not finite or -inf");
+}
+
 inline void check_profile(const GaussianProfile& f) {
   if (!std::isfinite(f.a) || !std::isfinite(f.delta) || !(f.delta > 0.0) ||
       !std::isfinite(1.0 / (2.0 * f.delta * f.delta)))

@@ -22,6 +22,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "../infer/log_kernels.hpp"
 #include "../vector_math.hpp"
@@ -178,7 +179,8 @@ struct Geometry {
 
 // Source leaves in chunks of kLanes, each chunk a small table of fields x lanes: the bound
 // loops vectorise across the lanes, and a leaf's fields stay on one or two cache lines apart.
-// Room for every leaf is made once, so adding one is a plain copy.
+// Room for every leaf is made once, so adding one is a plain copy; a chunk is zeroed when first
+// used, not the room up front (first touching memory costs page faults, and most goes unused).
 constexpr std::size_t kLanes = 8;
 
 class Columns {
@@ -187,7 +189,8 @@ class Columns {
       : leaf_(capacity),
         begin_(capacity),
         end_(capacity),
-        data_((capacity / kLanes + 1) * kLanes * kFields, 0.0) {}
+        data_(
+            std::make_unique_for_overwrite<double[]>((capacity / kLanes + 1) * kLanes * kFields)) {}
 
   std::size_t size() const { return size_; }
   std::size_t chunks() const { return (size_ + kLanes - 1) / kLanes; }
@@ -199,17 +202,18 @@ class Columns {
     leaf_[size_] = l;
     begin_[size_] = box.begin;
     end_[size_] = box.end;
-    double* at = data_.data() + (size_ / kLanes) * kLanes * kFields + size_ % kLanes;
+    double* at = data_.get() + (size_ / kLanes) * kLanes * kFields + size_ % kLanes;
+    if (size_ % kLanes == 0) std::fill_n(at, kLanes * kFields, 0.0);
     for (std::size_t f = 0; f < kFields; ++f) at[f * kLanes] = row[f];
     ++size_;
   }
   // Chunk c: field f of lane l is at chunk(c)[f * kLanes + l].
-  const double* chunk(std::size_t c) const { return data_.data() + c * kLanes * kFields; }
+  const double* chunk(std::size_t c) const { return data_.get() + c * kLanes * kFields; }
 
  private:
   std::size_t size_ = 0;
   std::vector<int> leaf_, begin_, end_;
-  std::vector<double> data_;
+  std::unique_ptr<double[]> data_;
 };
 
 // The targets a bound covers: every point within `reach` of (x, y, z).
@@ -380,60 +384,103 @@ class GroupSearch {
         g_(g),
         group_(src.leaves.size()),
         block_(src.leaves.size()),
-        bound_(src.leaves.size() + kLanes),
-        terms_(src.order.size()),
+        // Written before read, so not zeroed (see Columns).
+        bound_(std::make_unique_for_overwrite<double[]>(src.leaves.size() + kLanes)),
+        terms_(std::make_unique_for_overwrite<double[]>(src.order.size())),
         begin_(src.leaves.size()),
         end_(src.leaves.size()) {}
 
-  // Every target of the group: out (max, or log-sum under Sum) and argmax.
-  void run(const Group& group, bool first, Semiring semiring, double tol, std::span<double> out,
-           std::span<int> argmax) {
+  // Pass 1: into best_ and arg_, the exact max of every target of the group whose max may reach
+  // its floor (floor - weight; -inf without a floor, +inf for a target of weight -inf, which is
+  // not wanted), a lower bound for the others; and the next group's seeds.
+  void maximise(const Group& group, bool first, std::span<const double> weights, double floor) {
     const Box& gb = dst_.boxes[std::size_t(group.box)];
     t0_ = gb.begin;
-    const int nt = gb.end - gb.begin;
-    best_.assign(std::size_t(nt), kNegInf);
-    arg_.assign(std::size_t(nt), -1);
-    if (first)
-      seeds_.assign(1, search_one(src_, st_, g_, dst_.tx[std::size_t(t0_)],
-                                  dst_.ty[std::size_t(t0_)], dst_.tz[std::size_t(t0_)], stack_));
-    seed(nt);
-    // The exact max of every target.
-    collect(gb, *std::min_element(best_.begin(), best_.end()));
+    const auto nt = std::size_t(gb.end - gb.begin);
+    best_.assign(nt, kNegInf);
+    arg_.assign(nt, -1);
+    floor_.assign(nt, floor);
+    if (!weights.empty())
+      for (std::size_t i = 0; i < nt; ++i) {
+        const double w = weights[std::size_t(dst_.order[std::size_t(t0_) + i])];
+        floor_[i] = w == kNegInf ? INFINITY : floor - w;
+      }
+    const auto wanted =
+        std::find_if(floor_.begin(), floor_.end(), [](double f) { return f != INFINITY; });
+    if (wanted == floor_.end()) return;
+    // Where no source can reach any target's floor, every target stays -inf, a lower bound.
+    if (floor != kNegInf) {
+      collect(gb, *std::min_element(floor_.begin(), floor_.end()));
+      if (group_.size() == 0) return;
+    }
+    if (first || seeds_.empty()) {
+      const auto k = std::size_t(t0_ + (wanted - floor_.begin()));
+      seeds_.assign(1, search_one(src_, st_, g_, dst_.tx[k], dst_.ty[k], dst_.tz[k], stack_));
+    }
+    seed();
+    collect(gb, lowest_bar(0, int(nt), false, 0.0));
     for (int l = group.first_leaf; l < group.end_leaf; ++l) {
       const Box& tb = dst_.boxes[std::size_t(dst_.leaves[std::size_t(l)])];
-      narrow(tb, *std::min_element(&best_[std::size_t(tb.begin - t0_)],
-                                   &best_[std::size_t(tb.end - t0_)]));
-      for (int t = tb.begin; t < tb.end; ++t) improve(t);
+      const double bar = lowest_bar(tb.begin - t0_, tb.end - t0_, false, 0.0);
+      if (bar == INFINITY) continue;
+      narrow(tb, bar);
+      for (int t = tb.begin; t < tb.end; ++t)
+        if (floor_[std::size_t(t - t0_)] != INFINITY) improve(t);
     }
-    // The next group's seeds: this group's distinct argmaxes.
-    seeds_ = arg_;
+    seeds_.clear();
+    for (int a : arg_)
+      if (a >= 0) seeds_.push_back(a);
     std::sort(seeds_.begin(), seeds_.end());
     seeds_.erase(std::unique(seeds_.begin(), seeds_.end()), seeds_.end());
+  }
 
-    if (semiring == Semiring::Sum) {
-      const double cut = sum_cutoff(2 * std::size_t(st_.live[0]), tol);
-      collect(gb, *std::min_element(best_.begin(), best_.end()) - cut);
-      for (int l = group.first_leaf; l < group.end_leaf; ++l) {
-        const Box& tb = dst_.boxes[std::size_t(dst_.leaves[std::size_t(l)])];
-        narrow(tb, *std::min_element(&best_[std::size_t(tb.begin - t0_)],
-                                     &best_[std::size_t(tb.end - t0_)]) -
-                       cut);
-        for (int t = tb.begin; t < tb.end; ++t) {
-          auto& m = best_[std::size_t(t - t0_)];
-          m += std::log(sum(t, m, tol));
-        }
+  // Pass 2 (Sum), after pass 1: best_ becomes each target's log-sum over the terms above both its
+  // max - log(2 L / tol) and its floor; a target whose max is below its floor keeps its max.
+  void add_up(const Group& group, double tol) {
+    const double cut = sum_cutoff(2 * std::size_t(st_.live[0]), tol);
+    const double lowest = lowest_bar(0, int(best_.size()), true, cut);
+    if (lowest == INFINITY) return;
+    collect(dst_.boxes[std::size_t(group.box)], lowest);
+    for (int l = group.first_leaf; l < group.end_leaf; ++l) {
+      const Box& tb = dst_.boxes[std::size_t(dst_.leaves[std::size_t(l)])];
+      const double bar = lowest_bar(tb.begin - t0_, tb.end - t0_, true, cut);
+      if (bar == INFINITY) continue;
+      narrow(tb, bar);
+      for (int t = tb.begin; t < tb.end; ++t) {
+        const auto i = std::size_t(t - t0_);
+        if (floor_[i] != INFINITY && best_[i] >= floor_[i])
+          best_[i] += std::log(sum(t, best_[i], tol, floor_[i]));
       }
     }
-    for (int i = 0; i < nt; ++i) {
-      const auto t = std::size_t(dst_.order[std::size_t(t0_ + i)]);
-      out[t] = best_[std::size_t(i)];
-      if (!argmax.empty()) argmax[t] = src_.order[std::size_t(arg_[std::size_t(i)])];
+  }
+
+  void write(std::span<double> out, std::span<int> argmax) const {
+    for (std::size_t i = 0; i < best_.size(); ++i) {
+      const auto t = std::size_t(dst_.order[std::size_t(t0_) + i]);
+      out[t] = floor_[i] == INFINITY ? kNegInf : best_[i];
+      if (!argmax.empty()) argmax[t] = arg_[i] < 0 ? -1 : src_.order[std::size_t(arg_[i])];
     }
   }
 
  private:
-  // Lower bounds for every target of the group from the seed sources, in one vector loop each.
-  void seed(int nt) {
+  // The lowest bar among slots [t0_ + i, t0_ + end) that a source term must pass to matter:
+  // for the max the larger of a target's best so far and its floor; for the sum the
+  // larger of its max - cut and its floor, over targets whose max reached the floor. +inf when
+  // no target of the range needs a term.
+  double lowest_bar(int i, int end, bool summing, double cut) const {
+    double low = INFINITY;
+    for (; i < end; ++i) {
+      const double f = floor_[std::size_t(i)], b = best_[std::size_t(i)];
+      if (f == INFINITY || (summing && b < f)) continue;
+      low = std::min(low, std::max(summing ? b - cut : b, f));
+    }
+    return low;
+  }
+
+  // Lower bounds for every wanted target of the group from the seed sources, in one vector loop
+  // each.
+  void seed() {
+    const auto nt = best_.size();
     seed_x_.clear(), seed_y_.clear(), seed_z_.clear(), seed_in_.clear();
     for (int s : seeds_) {
       const auto k = std::size_t(s);
@@ -444,8 +491,9 @@ class GroupSearch {
     sg.sx = seed_x_.data(), sg.sy = seed_y_.data(), sg.sz = seed_z_.data(), sg.in = seed_in_.data();
     const int ns = int(seeds_.size());
     v_.resize(seeds_.size());
-    for (int i = 0; i < nt; ++i) {
-      const auto k = std::size_t(t0_ + i);
+    for (std::size_t i = 0; i < nt; ++i) {
+      if (floor_[i] == INFINITY) continue;
+      const auto k = std::size_t(t0_) + i;
       values(sg, 0, ns, dst_.tx[k], dst_.ty[k], dst_.tz[k], v_.data());
       int at = -1;
       take_max(v_.data(), ns, 0, best_[std::size_t(i)], at);
@@ -487,7 +535,7 @@ class GroupSearch {
       reach2 += 0.25 * (tb.hi[d] - tb.lo[d]) * (tb.hi[d] - tb.lo[d]);
     const Ball ball{0.5 * (tb.lo[0] + tb.hi[0]), 0.5 * (tb.lo[1] + tb.hi[1]),
                     0.5 * (tb.lo[2] + tb.hi[2]), std::sqrt(reach2) * (1.0 + kWiden)};
-    leaf_bounds(group_, g_, ball, bound_.data());
+    leaf_bounds(group_, g_, ball, bound_.get());
     block_.clear();
     for (std::size_t j = 0; j < group_.size(); ++j)
       if (bound_[j] > floor)
@@ -496,18 +544,19 @@ class GroupSearch {
                    &st_.rows[std::size_t(group_.leaf(j)) * kFields]);
   }
 
-  // Raises target slot t's best to the exact max over block_: evaluates every leaf whose bound
-  // beats the best so far (the seeds' value, nearly always close), then takes the max.
+  // Raises target slot t's best to the exact max over block_ when that reaches its floor:
+  // evaluates every leaf whose bound beats both the best so far (the seeds' value, nearly always
+  // close) and the floor, then takes the max.
   void improve(int t) {
     const auto k = std::size_t(t);
     const double qx = dst_.tx[k], qy = dst_.ty[k], qz = dst_.tz[k];
     double& best = best_[std::size_t(t - t0_)];
-    leaf_bounds(block_, g_, {qx, qy, qz, 0.0}, bound_.data());
-    const std::size_t n = select_leaves(best);
+    leaf_bounds(block_, g_, {qx, qy, qz, 0.0}, bound_.get());
+    const std::size_t n = select_leaves(std::max(best, floor_[std::size_t(t - t0_)]));
     if (n == 0) return;
-    values(g_, begin_.data(), end_.data(), n, qx, qy, qz, terms_.data());
+    values(g_, begin_.data(), end_.data(), n, qx, qy, qz, terms_.get());
     const std::size_t n_values = std::size_t(total_);
-    const double m = run_max(terms_.data(), n_values);
+    const double m = run_max(terms_.get(), n_values);
     if (!(m > best)) return;
     best = m;
     std::size_t at = 0;
@@ -523,16 +572,17 @@ class GroupSearch {
   }
 
   // The sum of exp(value - m) over block_'s sources, leaving out leaves below m - log(2 L / tol).
-  double sum(int t, double m, double tol) {
+  double sum(int t, double m, double tol, double floor) {
     const auto k = std::size_t(t);
     const double qx = dst_.tx[k], qy = dst_.ty[k], qz = dst_.tz[k];
-    leaf_bounds(block_, g_, {qx, qy, qz, 0.0}, bound_.data());
+    leaf_bounds(block_, g_, {qx, qy, qz, 0.0}, bound_.get());
     double live = 0.0;
     for (std::size_t j = 0; j < block_.size(); ++j)
       live += block_.chunk(j / kLanes)[kLive * kLanes + j % kLanes];
-    const std::size_t n = select_leaves(m - sum_cutoff(std::size_t(2 * live), tol));
-    values(g_, begin_.data(), end_.data(), n, qx, qy, qz, terms_.data());
-    return run_sum_exp(terms_.data(), m, std::size_t(total_));  // dead sources (-inf) add 0
+    const std::size_t n =
+        select_leaves(std::max(m - sum_cutoff(std::size_t(2 * live), tol), floor));
+    values(g_, begin_.data(), end_.data(), n, qx, qy, qz, terms_.get());
+    return run_sum_exp(terms_.get(), m, std::size_t(total_));  // dead sources (-inf) add 0
   }
 
   // The slot ranges of block_'s leaves whose bound is above `floor` (NaN counts as above), into
@@ -554,20 +604,54 @@ class GroupSearch {
   const Geometry& g_;
   int t0_ = 0;  // the group's first target slot
   std::vector<double> best_;
-  std::vector<int> arg_;  // source slots
+  std::vector<int> arg_;       // source slots
+  std::vector<double> floor_;  // per target slot of the group: the floor less its weight
   std::vector<int> stack_, seeds_;
   std::vector<double> seed_x_, seed_y_, seed_z_, seed_in_, v_;
   Columns group_, block_;
-  std::vector<double> bound_, terms_;
+  std::unique_ptr<double[]> bound_, terms_;
   std::vector<int> begin_, end_;
   int total_ = 0;
 };
+
+// The floor of the weighted terms, weight + in[s] + f(|p_s - q_t|), that a sum may drop: below
+// the largest weighted entry by log(2 n / tol), n the live sources, so that what one target
+// drops, weighted, adds up to at most tol / 2 of that entry. The entry is bounded below by the
+// weighted max of a few targets (the heaviest and an even spread), each by a tree search.
+double sum_floor(const PointTree& src, const PointTree& dst, const Sources& st, const Geometry& g,
+                 std::span<const double> weights, double tol) {
+  constexpr std::size_t kProbes = 16;
+  const std::size_t n = dst.order.size();
+  std::vector<std::size_t> probes;  // target slots
+  for (std::size_t k = 0; k < kProbes; ++k) probes.push_back(k * n / kProbes);
+  auto weight = [&](std::size_t slot) {
+    return weights.empty() ? 0.0 : weights[std::size_t(dst.order[slot])];
+  };
+  if (!weights.empty()) {
+    std::size_t heaviest = 0;
+    for (std::size_t k = 1; k < n; ++k)
+      if (weight(k) > weight(heaviest)) heaviest = k;
+    probes.push_back(heaviest);
+  }
+  double top = kNegInf;
+  std::vector<int> stack;
+  for (std::size_t k : probes) {
+    if (weight(k) == kNegInf) continue;
+    const int s = search_one(src, st, g, dst.tx[k], dst.ty[k], dst.tz[k], stack);
+    if (s < 0) continue;
+    double v = 0.0;
+    values(g, s, s + 1, dst.tx[k], dst.ty[k], dst.tz[k], &v);
+    top = std::max(top, weight(k) + v);
+  }
+  return top - sum_cutoff(2 * std::size_t(st.live[0]), tol);
+}
 
 }  // namespace
 
 void spatial_message(const PointTree& src, const PointTree& dst, const GaussianProfile& f,
                      Semiring semiring, std::span<const double> in, std::span<double> out,
-                     std::span<int> argmax, double sum_tolerance) {
+                     std::span<int> argmax, double sum_tolerance, double absolute_tolerance,
+                     std::span<const double> weights) {
   const std::vector<int> live = live_states(in);
   if (live.size() <= std::size_t(kFewLiveSources)) {
     direct_message(live, semiring, in, out, argmax, [&](int s, int t) {
@@ -585,13 +669,19 @@ void spatial_message(const PointTree& src, const PointTree& dst, const GaussianP
   const int n_groups = static_cast<int>(groups.size());
   const int n_runs = (n_groups + kGroupsPerRun - 1) / kGroupsPerRun;
   const double tol = std::max(0.0, sum_tolerance);
+  const double floor = semiring == Semiring::Sum && absolute_tolerance > 0.0
+                           ? sum_floor(src, dst, sources, g, weights, absolute_tolerance)
+                           : kNegInf;
 #pragma omp parallel if (out.size() > 64)
   {
     GroupSearch search(src, dst, sources, g);
 #pragma omp for schedule(dynamic, 1)
     for (int r = 0; r < n_runs; ++r)
-      for (int i = r * kGroupsPerRun; i < std::min(n_groups, (r + 1) * kGroupsPerRun); ++i)
-        search.run(groups[std::size_t(i)], i == r * kGroupsPerRun, semiring, tol, out, argmax);
+      for (int i = r * kGroupsPerRun; i < std::min(n_groups, (r + 1) * kGroupsPerRun); ++i) {
+        search.maximise(groups[std::size_t(i)], i == r * kGroupsPerRun, weights, floor);
+        if (semiring == Semiring::Sum) search.add_up(groups[std::size_t(i)], tol);
+        search.write(out, argmax);
+      }
   }
 }
 
