@@ -6,6 +6,8 @@
 #include <limits>
 #include <span>
 
+#include "infer/log_kernels.hpp"
+
 namespace pgm::detail {
 
 inline constexpr double kNegInf = -std::numeric_limits<double>::infinity();
@@ -27,9 +29,7 @@ inline double max_of(std::span<const double> x) {
 inline double log_sum_exp(std::span<const double> x) {
   const double m = max_of(x);
   if (m == kNegInf || !std::isfinite(m)) return m;
-  double s = 0.0;
-  for (double v : x) s += std::exp(v - m);
-  return m + std::log(s);
+  return m + std::log(run_sum_exp(x.data(), m, x.size()));  // vectorised: 2M exps a 24K tree
 }
 
 }  // namespace pgm::detail

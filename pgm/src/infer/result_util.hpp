@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "../log_math.hpp"
+#include "log_kernels.hpp"
 #include "pgm/error.hpp"
 #include "pgm/evidence.hpp"
 
@@ -16,7 +17,7 @@ inline std::vector<double> normalised_exp(std::span<const double> log_values) {
   const double z = log_sum_exp(log_values);
   std::vector<double> p(log_values.size(), 0.0);
   if (z == kNegInf) return p;
-  for (std::size_t k = 0; k < p.size(); ++k) p[k] = std::exp(log_values[k] - z);
+  exp_shifted(log_values.data(), z, p.data(), p.size());
   return p;
 }
 

@@ -133,20 +133,26 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
   r.exact = true;
   r.kernels = kernels.named();
   r.pruned_states = pruned;
-  // Beliefs: every variable's after both passes; only the roots' (all their messages come from
-  // the collect pass) under map_only.
-  std::vector<std::vector<double>> log_belief(nv);
+  // Beliefs: every variable's after both passes, only the roots' under map_only (all their
+  // messages come from the collect pass), each made in one scratch vector; a root's total (its
+  // part of log Z) and best state (where back-tracking starts) are kept.
+  std::vector<char> is_root(nv, 0);
+  for (std::size_t start : component_start) is_root[std::size_t(order[start].var)] = 1;
+  std::vector<double> root_top(nv, kNegInf), log_b;
+  std::vector<int> root_best(nv, 0);
   if (!options.map_only) r.beliefs.resize(nv);
-  for (std::size_t c = 0; c < (options.map_only ? component_start.size() : nv); ++c) {
-    const auto v = options.map_only ? std::size_t(order[component_start[c]].var) : c;
-    log_belief[v].resize(std::size_t(g.cards[v]));
-    detail::variable_sum(g, int(v), f2v, -1, log_belief[v]);
-    if (!options.map_only) r.beliefs[v] = detail::normalised_exp(log_belief[v]);
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (options.map_only && !is_root[v]) continue;
+    log_b.resize(std::size_t(g.cards[v]));
+    detail::variable_sum(g, int(v), f2v, -1, log_b);
+    if (!options.map_only) r.beliefs[v] = detail::normalised_exp(log_b);
+    if (!is_root[v]) continue;
+    root_top[v] = semiring == Semiring::Max ? detail::max_of(log_b) : detail::log_sum_exp(log_b);
+    root_best[v] = int(std::max_element(log_b.begin(), log_b.end()) - log_b.begin());
   }
   r.log_z = g.log_constant;
   for (std::size_t c = 0; c < component_start.size(); ++c) {
-    const auto& b = log_belief[std::size_t(order[component_start[c]].var)];
-    const double top = semiring == Semiring::Max ? detail::max_of(b) : detail::log_sum_exp(b);
+    const double top = root_top[std::size_t(order[component_start[c]].var)];
     if (top == kNegInf) detail::throw_zero_probability(evidence);
     r.log_z += component_log_shift[c] + top;
   }
@@ -156,8 +162,7 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
     r.map.assign(nv, 0);
     for (const Node& n : order) {
       if (n.var >= 0 && n.parent_edge < 0) {
-        const auto& b = log_belief[std::size_t(n.var)];
-        r.map[std::size_t(n.var)] = int(std::max_element(b.begin(), b.end()) - b.begin());
+        r.map[std::size_t(n.var)] = root_best[std::size_t(n.var)];
       } else if (n.factor >= 0) {
         const int pv = g.edge_var[std::size_t(n.parent_edge)];
         detail::best_completion(g, n.factor, g.edge_pos[std::size_t(n.parent_edge)],
