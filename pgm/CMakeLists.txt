@@ -8,8 +8,12 @@ target_include_directories(pgm PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_D
                                PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(pgm PUBLIC cxx_std_20)
 # Lets GCC vectorise std::sqrt (otherwise a scalar call that may set errno) in the message
-# kernels; nothing in pgm reads errno after a math function.
-target_compile_options(pgm PRIVATE -fno-math-errno)
+# kernels; nothing in pgm reads errno after a math function. Without -fno-trapping-math GCC
+# if-converts the selects of the exp and log polynomials (vector_math.hpp) only with AVX-512's
+# masks: the AVX2 and baseline copies of every log-sum-exp loop stayed scalar. It changes no
+# result (values are not reordered), only whether FP exception flags may be raised; pgm never
+# reads them.
+target_compile_options(pgm PRIVATE -fno-math-errno -fno-trapping-math)
 # The spatial kernel's vector clones (AVX2, AVX-512) must round like the scalar log_psi: no fused
 # multiply-adds, so its values are the reference's bit for bit.
 set_source_files_properties(src/potentials/spatial.cpp PROPERTIES COMPILE_OPTIONS

@@ -11,7 +11,10 @@
 
 // One copy of the function per instruction-set level (AVX-512, AVX2, baseline x86-64); the
 // dynamic loader picks the best the CPU has (GNU ifunc). Elsewhere the baseline copy is all.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// Defining PGM_NO_VECTOR_CLONES compiles one copy for the build's own -march: how the figures
+// of an AVX2-only machine (-march=x86-64-v3) are measured on one with AVX-512 (bench/README.md).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(PGM_NO_VECTOR_CLONES)
 #define PGM_VECTOR_CLONES \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
