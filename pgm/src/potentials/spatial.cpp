@@ -397,6 +397,7 @@ class GroupSearch {
     const Box& gb = dst_.boxes[std::size_t(group.box)];
     t0_ = gb.begin;
     const auto nt = std::size_t(gb.end - gb.begin);
+    if (first) seeds_.clear();  // a run depends on its own groups alone, whatever the thread
     best_.assign(nt, kNegInf);
     arg_.assign(nt, -1);
     floor_.assign(nt, floor);
@@ -413,7 +414,7 @@ class GroupSearch {
       collect(gb, *std::min_element(floor_.begin(), floor_.end()));
       if (group_.size() == 0) return;
     }
-    if (first || seeds_.empty()) {
+    if (seeds_.empty()) {
       const auto k = std::size_t(t0_ + (wanted - floor_.begin()));
       seeds_.assign(1, search_one(src_, st_, g_, dst_.tx[k], dst_.ty[k], dst_.tz[k], stack_));
     }
