@@ -126,6 +126,33 @@ def test_pairwise_mrf_with_tables_and_computed_potentials():
     assert pgm.tree_bp(sep).log_z == pytest.approx(pgm.tree_bp(tab).log_z, abs=1e-9)
 
 
+def test_tree_bp_sum_absolute_tolerance():
+    # 400 states per variable: the spatial kernel, which by default drops what weighs below 1e-5
+    # of each message's largest entry weighted by the receiver; 0 turns that off. Both within
+    # 1e-6 of the stored table's answer (the C++ tests' bound on marginals).
+    rng = np.random.default_rng(5)
+    n, states = 3, 400
+    points = rng.random((states, 3))
+    d = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    computed, table = pgm.PairwiseMRF([states] * n), pgm.PairwiseMRF([states] * n)
+    for v in range(n):
+        u = -np.sum((points - points[v * 50]) ** 2, axis=1) / (2 * 0.1**2)
+        computed.set_unary(v, u)
+        table.set_unary(v, u)
+    for v in range(n - 1):
+        computed.add_edge(v, v + 1, pgm.DistancePotential(points, points, 0.3, 0.05))
+        table.add_edge(v, v + 1, pgm.TablePotential(-(0.3 - d) ** 2 / (2 * 0.05**2)))
+    options = pgm.TreeBPOptions()
+    assert options.messages.sum_absolute_tolerance == pytest.approx(1e-5)
+    reference = pgm.tree_bp(table)
+    for tolerance in [1e-5, 0.0]:
+        options.messages.sum_absolute_tolerance = tolerance
+        r = pgm.tree_bp(computed, options=options)
+        assert r.log_z == pytest.approx(reference.log_z, abs=1e-6)
+        for b, bt in zip(r.beliefs, reference.beliefs):
+            np.testing.assert_allclose(b, bt, atol=1e-6)
+
+
 def test_loopy_trws_and_gibbs_on_a_cycle():
     rng = np.random.default_rng(5)
     n, k = 6, 3

@@ -19,10 +19,11 @@ struct TreeBPOptions {
   // Under Sum each message goes out weighted by what its receiver multiplies it by, as far as it
   // is known when it is sent (MessageOptions::target_weights): the receiver's unary and its
   // messages so far, which in the distribute pass is its whole belief but this message. With
-  // sum_absolute_tolerance on (here by default), kernels that skip work may then drop what weighs
-  // below that fraction of the message's largest weighted entry: on the 41-marker tree at 24,000
-  // states this is 8x faster, and every marginal stays within 1e-11 of the unpruned run
-  // (bench/README.md). 0 keeps only the relative tolerance.
+  // sum_absolute_tolerance on (1e-5 here by default), kernels that skip work may then drop what
+  // weighs below that fraction of the message's largest weighted entry (potentials.hpp states
+  // the bound). On the 41-marker tree at 24,000 states that is 9x faster than the relative
+  // tolerance alone, and every marginal stays within 3e-10 of it (bench/README.md). 0 keeps
+  // only the relative tolerance.
   MessageOptions messages{.sum_absolute_tolerance = 1e-5, .target_weights = {}};
   // Root of each tree, where the MAP back-tracking starts; by default each component's variable
   // with the smallest index.
