@@ -74,13 +74,16 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
     f2v[e].assign(c, 0.0);
   }
   detail::KernelCounts kernels;
-  // Under Sum with an absolute tolerance, a message to a variable is weighted by what the
-  // variable multiplies it by, as far as it is known: its unary and its other messages so far
-  // (0 until computed). The distribute pass thus weights by the rest of the belief.
+  // Under Sum with an absolute tolerance, a pairwise potential's message to a variable is
+  // weighted by what the variable multiplies it by, as far as it is known: its unary and its
+  // other messages so far (0 until computed). The distribute pass thus weights by the rest of
+  // the belief. (Tables take no options: their messages are exact.)
   std::vector<double> weights;
   auto weighted = [&](int e, const MessageOptions& base) {
     MessageOptions o = base;
-    if (semiring != Semiring::Sum || !(base.sum_absolute_tolerance > 0.0)) return o;
+    if (semiring != Semiring::Sum || !(base.sum_absolute_tolerance > 0.0) ||
+        !g.factors[std::size_t(g.edge_factor[std::size_t(e)])].pair)
+      return o;
     const int v = g.edge_var[std::size_t(e)];
     weights.resize(std::size_t(g.cards[std::size_t(v)]));
     detail::variable_sum(g, v, f2v, e, weights);
