@@ -436,7 +436,8 @@ class GroupSearch {
   }
 
   // Pass 2 (Sum), after pass 1: best_ becomes each target's log-sum over the terms above both its
-  // max - log(2 L / tol) and its floor; a target whose max is below its floor keeps its max.
+  // max - log(2 L / tol) and its floor; a target whose max is below its floor keeps the lower
+  // bound pass 1 left it (its seeds' best, or -inf).
   void add_up(const Group& group, double tol) {
     const double cut = sum_cutoff(2 * std::size_t(st_.live[0]), tol);
     const double lowest = lowest_bar(0, int(best_.size()), true, cut);
