@@ -193,10 +193,8 @@ void factor_to_variable(const BPGraph& g, int e, const std::vector<std::vector<d
   const BPFactor& bf = g.factors[std::size_t(g.edge_factor[std::size_t(e)])];
   const int pos = g.edge_pos[std::size_t(e)];
   if (bf.pair) {
-    const int other = bf.edges[std::size_t(1 - pos)];
-    const Direction dir = pos == 1 ? Direction::RowToCol : Direction::ColToRow;
-    const MessageKernel k = bf.pair->message(dir, semiring, v2f[std::size_t(other)], out, options);
-    kernels.add(k);
+    pair_to_variable(g, e, v2f[std::size_t(bf.edges[std::size_t(1 - pos)])], semiring, options, out,
+                     kernels);
     return;
   }
   // A table of any arity: out[x_pos] = (+) over the other states of table + incoming messages.
@@ -224,26 +222,33 @@ void factor_to_variable(const BPGraph& g, int e, const std::vector<std::vector<d
   kernels.add(MessageKernel::DenseTable);
 }
 
+void pair_to_variable(const BPGraph& g, int e, std::span<const double> in, Semiring semiring,
+                      const MessageOptions& options, std::span<double> out, KernelCounts& kernels) {
+  const BPFactor& bf = g.factors[std::size_t(g.edge_factor[std::size_t(e)])];
+  const Direction dir = g.edge_pos[std::size_t(e)] == 1 ? Direction::RowToCol : Direction::ColToRow;
+  kernels.add(bf.pair->message(dir, semiring, in, out, options));
+}
+
+void best_pair_completion(const BPGraph& g, int f, int fixed_pos, int fixed_state,
+                          std::span<const double> in, std::vector<int>& assignment) {
+  const BPFactor& bf = g.factors[std::size_t(f)];
+  int best = 0;
+  double best_score = kNegInf;
+  for (int s = 0; s < int(in.size()); ++s) {
+    if (in[std::size_t(s)] == kNegInf) continue;
+    const double v = in[std::size_t(s)] + (fixed_pos == 0 ? bf.pair->log_psi(fixed_state, s)
+                                                          : bf.pair->log_psi(s, fixed_state));
+    if (v > best_score) {
+      best_score = v;
+      best = s;
+    }
+  }
+  assignment[std::size_t(bf.vars[std::size_t(1 - fixed_pos)])] = best;
+}
+
 void best_completion(const BPGraph& g, int f, int fixed_pos, int fixed_state,
                      const std::vector<std::vector<double>>& v2f, std::vector<int>& assignment) {
   const BPFactor& bf = g.factors[std::size_t(f)];
-  if (bf.pair) {
-    const int other = 1 - fixed_pos;
-    const auto& m = v2f[std::size_t(bf.edges[std::size_t(other)])];
-    int best = 0;
-    double best_score = kNegInf;
-    for (int s = 0; s < int(m.size()); ++s) {
-      if (m[std::size_t(s)] == kNegInf) continue;
-      const double v = m[std::size_t(s)] + (fixed_pos == 0 ? bf.pair->log_psi(fixed_state, s)
-                                                           : bf.pair->log_psi(s, fixed_state));
-      if (v > best_score) {
-        best_score = v;
-        best = s;
-      }
-    }
-    assignment[std::size_t(bf.vars[std::size_t(other)])] = best;
-    return;
-  }
   const TableFactor& t = *bf.table;
   double best_score = kNegInf;
   std::vector<int> best;

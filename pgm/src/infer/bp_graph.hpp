@@ -69,6 +69,10 @@ void factor_to_variable(const BPGraph& g, int e, const std::vector<std::vector<d
                         Semiring semiring, const MessageOptions& options, std::span<double> out,
                         KernelCounts& kernels);
 
+// The same for a pairwise factor, given only the message into it from its other variable.
+void pair_to_variable(const BPGraph& g, int e, std::span<const double> in, Semiring semiring,
+                      const MessageOptions& options, std::span<double> out, KernelCounts& kernels);
+
 // unary + the sum of `f2v` over the variable's edges, skipping edge `skip` (-1: none).
 void variable_sum(const BPGraph& g, int var, const std::vector<std::vector<double>>& f2v, int skip,
                   std::span<double> out);
@@ -77,10 +81,14 @@ void variable_sum(const BPGraph& g, int var, const std::vector<std::vector<doubl
 // Returns -inf and leaves the message when every entry is -inf.
 double normalise_log(std::span<double> m, Semiring semiring);
 
-// The best joint state of the factor's other variables when variable position `fixed_pos` is at
-// `fixed_state`, scoring factor + the given messages into the factor (by edge). Writes the states
-// into `assignment` (indexed by variable).
+// The best joint state of a table factor's other variables when variable position `fixed_pos` is
+// at `fixed_state`, scoring factor + the given messages into the factor (by edge). Writes the
+// states into `assignment` (indexed by variable).
 void best_completion(const BPGraph& g, int f, int fixed_pos, int fixed_state,
                      const std::vector<std::vector<double>>& v2f, std::vector<int>& assignment);
+
+// The same for a pairwise factor, given only the message into it from its other variable.
+void best_pair_completion(const BPGraph& g, int f, int fixed_pos, int fixed_state,
+                          std::span<const double> in, std::vector<int>& assignment);
 
 }  // namespace pgm::detail

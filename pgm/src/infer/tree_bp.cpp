@@ -65,14 +65,32 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
 
   const std::size_t pruned = options.prune_for_map ? detail::prune_for_map(g, order) : 0;
 
-  // Messages, allocated once: v2f[e] (variable to factor) and f2v[e] (factor to variable).
+  // Messages: f2v[e] (factor to variable) along every edge, v2f[e] (variable to factor) only into
+  // tables. Into a pairwise factor, the message is made when the factor needs it, in one scratch
+  // vector: the same numbers as a stored one (nothing it is made of changes in between), and half
+  // the memory, which at 24,000 states is 5% of a sum-product tree in first-touch page faults.
   const std::size_t ne = g.num_edges();
   std::vector<std::vector<double>> v2f(ne), f2v(ne);
+  auto factor_of = [&](std::size_t e) -> const detail::BPFactor& {
+    return g.factors[std::size_t(g.edge_factor[e])];
+  };
+  auto into_pair = [&](std::size_t e) { return factor_of(e).pair != nullptr; };
   for (std::size_t e = 0; e < ne; ++e) {
     const auto c = std::size_t(g.cards[std::size_t(g.edge_var[e])]);
-    v2f[e].assign(c, 0.0);
+    if (!into_pair(e)) v2f[e].assign(c, 0.0);
     f2v[e].assign(c, 0.0);
   }
+  std::vector<double> incoming;
+  // The message along edge e into its pairwise factor, into `incoming`; returns its shift.
+  auto make_incoming = [&](int e) {
+    incoming.resize(std::size_t(g.cards[std::size_t(g.edge_var[std::size_t(e)])]));
+    detail::variable_sum(g, g.edge_var[std::size_t(e)], f2v, e, incoming);
+    return detail::normalise_log(incoming, semiring);
+  };
+  // The other edge of edge e's pairwise factor.
+  auto other_edge = [&](int e) {
+    return factor_of(std::size_t(e)).edges[std::size_t(1 - g.edge_pos[std::size_t(e)])];
+  };
   detail::KernelCounts kernels;
   // Under Sum with an absolute tolerance, a pairwise potential's message to a variable is
   // weighted by what the variable multiplies it by, as far as it is known: its unary and its
@@ -99,14 +117,21 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
     const Node& n = order[i];
     if (n.parent_edge < 0) continue;
     const auto pe = std::size_t(n.parent_edge);
-    double shift;
+    double shift = 0.0;
     if (n.var >= 0) {
+      if (into_pair(pe)) continue;  // made where its factor needs it
       detail::variable_sum(g, n.var, f2v, n.parent_edge, v2f[pe]);
       shift = detail::normalise_log(v2f[pe], semiring);
     } else {
-      detail::factor_to_variable(g, n.parent_edge, v2f, semiring,
-                                 weighted(n.parent_edge, options.messages), f2v[pe], kernels);
-      shift = detail::normalise_log(f2v[pe], semiring);
+      const MessageOptions o = weighted(n.parent_edge, options.messages);
+      if (into_pair(pe)) {
+        shift = make_incoming(other_edge(n.parent_edge));
+        if (shift == kNegInf) detail::throw_zero_probability(evidence);
+        detail::pair_to_variable(g, n.parent_edge, incoming, semiring, o, f2v[pe], kernels);
+      } else {
+        detail::factor_to_variable(g, n.parent_edge, v2f, semiring, o, f2v[pe], kernels);
+      }
+      shift += detail::normalise_log(f2v[pe], semiring);
     }
     if (shift == kNegInf) detail::throw_zero_probability(evidence);
     component_log_shift[comp - 1] += shift;
@@ -116,10 +141,16 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
   for (const Node& n : options.map_only ? std::span<const Node>() : std::span<const Node>(order)) {
     if (n.var >= 0) {
       for (int e : g.var_edges[std::size_t(n.var)]) {
-        if (e == n.parent_edge) continue;
+        if (e == n.parent_edge || into_pair(std::size_t(e))) continue;
         detail::variable_sum(g, n.var, f2v, e, v2f[std::size_t(e)]);
         detail::normalise_log(v2f[std::size_t(e)], semiring);
       }
+    } else if (into_pair(std::size_t(n.parent_edge))) {
+      const int e = other_edge(n.parent_edge);
+      make_incoming(n.parent_edge);
+      detail::pair_to_variable(g, e, incoming, semiring, weighted(e, options.messages),
+                               f2v[std::size_t(e)], kernels);
+      detail::normalise_log(f2v[std::size_t(e)], semiring);
     } else {
       for (int e : g.factors[std::size_t(n.factor)].edges) {
         if (e == n.parent_edge) continue;
@@ -168,8 +199,13 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
         r.map[std::size_t(n.var)] = root_best[std::size_t(n.var)];
       } else if (n.factor >= 0) {
         const int pv = g.edge_var[std::size_t(n.parent_edge)];
-        detail::best_completion(g, n.factor, g.edge_pos[std::size_t(n.parent_edge)],
-                                r.map[std::size_t(pv)], v2f, r.map);
+        const int pos = g.edge_pos[std::size_t(n.parent_edge)];
+        if (into_pair(std::size_t(n.parent_edge))) {
+          make_incoming(other_edge(n.parent_edge));  // as the collect pass made it
+          detail::best_pair_completion(g, n.factor, pos, r.map[std::size_t(pv)], incoming, r.map);
+        } else {
+          detail::best_completion(g, n.factor, pos, r.map[std::size_t(pv)], v2f, r.map);
+        }
       }
     }
   }
