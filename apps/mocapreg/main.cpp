@@ -142,9 +142,10 @@ CLI::App* add_suite_command(CLI::App& app, mocapreg::SuiteArgs& suite) {
   s->add_flag("--per-case", suite.per_case, "a row and the marker errors per case");
   s->add_option("--priors", suite.priors,
                 "step-1 priors: rough (11 markers 10-30 mm off, as clicked), proposed (the same "
-                "markers as `mocapreg priors` finds them) or truth (every landmark: the method's "
-                "own bias apart from its search, a ceiling)")
-      ->check(CLI::IsMember({"rough", "proposed", "truth"}))
+                "markers as `mocapreg priors` finds them), truth (every landmark, and the body "
+                "fit held to each: a ceiling) or truth-starts (every landmark, the fit held by the "
+                "11 only: the body model's own bias apart from its starts)")
+      ->check(CLI::IsMember({"rough", "proposed", "truth", "truth-starts"}))
       ->capture_default_str();
   add_method_options(s, suite.request);
   s->add_flag("-q,--quiet", suite.quiet, "no progress on standard error");

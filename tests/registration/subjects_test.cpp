@@ -158,6 +158,46 @@ TEST(Subjects, TruthPriorsAreEveryLandmark) {
   EXPECT_EQ(suite_priors(base(), SuitePriors::Rough, 7),
             rough_priors(base(), suite_prior_markers(), 7));
   EXPECT_EQ(suite_priors(base(), SuitePriors::Proposed, 7).size(), suite_prior_markers().size());
+  EXPECT_EQ(suite_priors(base(), SuitePriors::TruthStarts, 7), truth);
+  EXPECT_EQ(suite_priors_from_string("truth-starts"), SuitePriors::TruthStarts);
+  EXPECT_THROW(suite_priors_from_string("exact"), pgm::Error);
+}
+
+// Truth and truth-starts give the fit the same exact starts; under truth every marker's true
+// vertex also holds the fit, under truth-starts only the 11 suite markers do. Measured on the
+// development half, frame by frame: 7.0 and 17.2 mm (rough priors: 18.1): what stands between
+// the body fit and its targets is the body model, not its starts.
+TEST(BodyFit, TruthStartsAloneLeaveTheModelsOwnBias) {
+  SKIP_WITHOUT_DATA(kRig);
+  SuiteOptions o;
+  o.half = Half::Development;
+  o.registration.method = Method::BodyFit;
+  o.trial_frames = 0;
+  const auto shaped_median = [&](SuitePriors priors) {
+    o.priors = priors;
+    std::vector<double> all;
+    for (const CaseErrors& c : run_subject_suite(base(), o).shaped)
+      all.insert(all.end(), c.errors_mm.begin(), c.errors_mm.end());
+    return median(all);
+  };
+  const double held = shaped_median(SuitePriors::Truth),
+               started = shaped_median(SuitePriors::TruthStarts);
+  EXPECT_LT(held, 10.0);
+  EXPECT_GT(started, 1.5 * held);
+
+  // A holding prior that is no marker of the set is refused.
+  RegistrationOptions bad;
+  bad.method = Method::BodyFit;
+  bad.bodyfit.holding_priors = {"CLAV", "NOPE"};
+  const Registrar reg(base().mesh, base().body, MarkerSet::cmu41(),
+                      rough_priors(base(), suite_prior_markers(), 3), bad);
+  const SubjectFrame f = place_markers(base().mesh.V, base().body_faces, base().landmarks, {}, 9);
+  try {
+    reg.run(f.frame);
+    ADD_FAILURE() << "ran with an unknown holding prior";
+  } catch (const pgm::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("\"NOPE\""), std::string::npos) << e.what();
+  }
 }
 
 // The figures the README reports come from `mocapreg suite`; these bounds hold them with a

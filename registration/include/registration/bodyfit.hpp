@@ -21,6 +21,9 @@
 // marker's confidence comes from its misfit, its segments' joint gaps, how far the fits disagree
 // about it, how far it moved from the paper's answer and how far down the body tree it hangs.
 
+#include <string>
+#include <vector>
+
 #include "registration/paper.hpp"
 
 namespace registration {
@@ -29,9 +32,13 @@ struct BodyFitOptions {
   double marker_offset = 0.011;   // metres: the fitted offset starts here, pulled weakly to it
   double fit_sigma_frac = 0.008;  // eq. 1 around the fitted points, fraction of the height
   double fit_delta_frac = 0.01;   // eq. 2 within segments, fraction of the height
+  // The prior markers whose answers hold the body from sliding along the skin (marker names;
+  // empty: every prior). The others still start the fit.
+  std::vector<std::string> holding_priors;
 };
 
 // Throws pgm::Error for a marker offset outside 0-0.05 m or a fraction that is not positive.
+// (A holding prior the marker set does not have is refused by register_bodyfit.)
 void validate(const BodyFitOptions& options);
 
 // Registers one frame: register_paper with `start` (without bone rotations: the body fit uses

@@ -89,10 +89,12 @@ std::map<std::string, int> rough_priors(const BaseBody& base, const std::vector<
 const std::vector<std::string>& suite_prior_markers();
 // Where the suite's step-1 priors come from: rough_priors of suite_prior_markers (a person's
 // clicks), the same markers as the mesh proposes them (mesh_priors.hpp), or every marker's
-// landmark vertex (what is left is the method's own bias, apart from its search: a ceiling, not
-// a result).
-enum class SuitePriors { Rough, Proposed, Truth };
-SuitePriors suite_priors_from_string(const std::string& name);  // "rough", "proposed", "truth"
+// landmark vertex. Diagnostics, not results: under Truth the body fit is also held to every
+// true vertex; under TruthStarts only the 11 suite markers hold it, so the fit starts from exact
+// answers but finds its own (the body model's bias, apart from its starts).
+enum class SuitePriors { Rough, Proposed, Truth, TruthStarts };
+// "rough", "proposed", "truth", "truth-starts"
+SuitePriors suite_priors_from_string(const std::string& name);
 std::map<std::string, int> suite_priors(const BaseBody& base, SuitePriors source, unsigned seed);
 
 // A walking cycle sampled at phase k / n (a pose of neither half's list).

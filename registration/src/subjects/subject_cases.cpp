@@ -196,12 +196,14 @@ SuitePriors suite_priors_from_string(const std::string& name) {
   if (name == "rough") return SuitePriors::Rough;
   if (name == "proposed") return SuitePriors::Proposed;
   if (name == "truth") return SuitePriors::Truth;
-  throw pgm::Error("suite priors are rough, proposed or truth, not \"" + name + "\"");
+  if (name == "truth-starts") return SuitePriors::TruthStarts;
+  throw pgm::Error("suite priors are rough, proposed, truth or truth-starts, not \"" + name + "\"");
 }
 
 std::map<std::string, int> suite_priors(const BaseBody& base, SuitePriors source, unsigned seed) {
   switch (source) {
     case SuitePriors::Truth:
+    case SuitePriors::TruthStarts:
       return base.landmark_vertices();
     case SuitePriors::Proposed: {
       const auto proposed = propose_priors(base.mesh, base.body).priors;

@@ -34,14 +34,22 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The registration options of a suite run: under TruthStarts the body fit is held by the 11
+// suite markers alone, as it is from rough priors.
+RegistrationOptions suite_registration(const SuiteOptions& options) {
+  RegistrationOptions r = options.registration;
+  if (options.priors == SuitePriors::TruthStarts) r.bodyfit.holding_priors = suite_prior_markers();
+  return r;
+}
+
 // Runs the registration of the suite's frames and scores them, saying each case's mean error.
 class SuiteRunner {
  public:
   SuiteRunner(const BaseBody& base, const SuiteOptions& options, unsigned seed)
       : base_(base),
         options_(options),
-        reg_(base.mesh, base.body, MarkerSet::cmu41(),
-             suite_priors(base, options.priors, seed), options.registration) {}
+        reg_(base.mesh, base.body, MarkerSet::cmu41(), suite_priors(base, options.priors, seed),
+             suite_registration(options)) {}
 
   CaseErrors frame(const std::string& name, const SubjectFrame& f) const {
     const auto t0 = std::chrono::steady_clock::now();
@@ -126,7 +134,7 @@ std::vector<RealTrialReport> run_real_trials(const BaseBody& base,
                                              const std::filesystem::path& data_dir,
                                              const SuiteOptions& options) {
   const Registrar reg(base.mesh, base.body, MarkerSet::cmu41(),
-                      suite_priors(base, options.priors, 37u), options.registration);
+                      suite_priors(base, options.priors, 37u), suite_registration(options));
   const auto truth = base.landmark_vertices();
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(data_dir / "mocap"))
