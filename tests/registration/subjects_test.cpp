@@ -163,22 +163,54 @@ TEST(Subjects, TruthPriorsAreEveryLandmark) {
   EXPECT_THROW(suite_priors_from_string("exact"), pgm::Error);
 }
 
+namespace {
+
+// The development half, frame by frame, by the body fit; and all shaped cases' errors pooled.
+SuiteOptions dev_body_fit() {
+  SuiteOptions o;
+  o.half = Half::Development;
+  o.registration.method = Method::BodyFit;
+  o.trial_frames = 0;
+  return o;
+}
+std::vector<double> shaped_errors(const SuiteReport& r) {
+  std::vector<double> all;
+  for (const CaseErrors& c : r.shaped)
+    all.insert(all.end(), c.errors_mm.begin(), c.errors_mm.end());
+  return all;
+}
+
+}  // namespace
+
+// The figures the README reports come from `mocapreg suite`; these bounds hold them with a
+// margin (the suite is deterministic; the margins allow for floating-point differences between
+// compilers).
+TEST(BodyFit, PlacesTheMeshsOwnRestPoseFromRoughPriors) {
+  SKIP_WITHOUT_DATA(kRig);
+  SuiteOptions o = dev_body_fit();
+  const SuiteReport r = run_subject_suite(base(), o);
+  EXPECT_EQ(r.own_rest.errors_mm.size(), 41u);
+  EXPECT_LE(median(r.own_rest.errors_mm), 5.0);
+  EXPECT_GE(summarise(r.own_rest.errors_mm).within_20mm, 0.8);
+
+  const std::vector<double> body_fit = shaped_errors(r);
+  o.registration.method = Method::Paper;
+  const std::vector<double> paper = shaped_errors(run_subject_suite(base(), o));
+  // On shaped, posed subjects the body fit is well ahead of the paper's method.
+  EXPECT_LT(median(body_fit), 0.8 * median(paper));
+  EXPECT_GT(summarise(body_fit).within_20mm, summarise(paper).within_20mm + 0.1);
+}
+
 // Truth and truth-starts give the fit the same exact starts; under truth every marker's true
 // vertex also holds the fit, under truth-starts only the 11 suite markers do. Measured on the
 // development half, frame by frame: 7.0 and 17.2 mm (rough priors: 18.1): what stands between
 // the body fit and its targets is the body model, not its starts.
 TEST(BodyFit, TruthStartsAloneLeaveTheModelsOwnBias) {
   SKIP_WITHOUT_DATA(kRig);
-  SuiteOptions o;
-  o.half = Half::Development;
-  o.registration.method = Method::BodyFit;
-  o.trial_frames = 0;
   const auto shaped_median = [&](SuitePriors priors) {
+    SuiteOptions o = dev_body_fit();
     o.priors = priors;
-    std::vector<double> all;
-    for (const CaseErrors& c : run_subject_suite(base(), o).shaped)
-      all.insert(all.end(), c.errors_mm.begin(), c.errors_mm.end());
-    return median(all);
+    return median(shaped_errors(run_subject_suite(base(), o)));
   };
   const double held = shaped_median(SuitePriors::Truth),
                started = shaped_median(SuitePriors::TruthStarts);
@@ -198,32 +230,6 @@ TEST(BodyFit, TruthStartsAloneLeaveTheModelsOwnBias) {
   } catch (const pgm::Error& e) {
     EXPECT_NE(std::string(e.what()).find("\"NOPE\""), std::string::npos) << e.what();
   }
-}
-
-// The figures the README reports come from `mocapreg suite`; these bounds hold them with a
-// margin (the suite is deterministic; the margins allow for floating-point differences between
-// compilers).
-TEST(BodyFit, PlacesTheMeshsOwnRestPoseFromRoughPriors) {
-  SKIP_WITHOUT_DATA(kRig);
-  SuiteOptions o;
-  o.half = Half::Development;
-  o.registration.method = Method::BodyFit;
-  o.trial_frames = 0;
-  const SuiteReport r = run_subject_suite(base(), o);
-  EXPECT_EQ(r.own_rest.errors_mm.size(), 41u);
-  EXPECT_LE(median(r.own_rest.errors_mm), 5.0);
-  EXPECT_GE(summarise(r.own_rest.errors_mm).within_20mm, 0.8);
-
-  std::vector<double> body_fit;
-  for (const CaseErrors& c : r.shaped)
-    body_fit.insert(body_fit.end(), c.errors_mm.begin(), c.errors_mm.end());
-  o.registration.method = Method::Paper;
-  std::vector<double> paper;
-  for (const CaseErrors& c : run_subject_suite(base(), o).shaped)
-    paper.insert(paper.end(), c.errors_mm.begin(), c.errors_mm.end());
-  // On shaped, posed subjects the body fit is well ahead of the paper's method.
-  EXPECT_LT(median(body_fit), 0.8 * median(paper));
-  EXPECT_GT(summarise(body_fit).within_20mm, summarise(paper).within_20mm + 0.1);
 }
 
 // A real CMU subject is another person than base.obj and placed the markers by hand: the
