@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 
 #include "base_body.hpp"
@@ -230,6 +231,66 @@ TEST(BodyFit, TruthStartsAloneLeaveTheModelsOwnBias) {
   } catch (const pgm::Error& e) {
     EXPECT_NE(std::string(e.what()).find("\"NOPE\""), std::string::npos) << e.what();
   }
+}
+
+// Can rigid segments with a scale carry a shaped subject's markers to their landmarks at all?
+// Each segment of three markers or more mapped by the similarity that best takes its frame
+// markers onto their true places (the landmark vertex 11 mm off the skin, as the fit models a
+// marker), each marker then to the nearest such place: on the development half the median is
+// 0 mm, 99% within 20 mm, the worst 28 mm (test half: 40 mm). The model can hold the answer;
+// what the fit lacks is what pins it (skin distances fix one coordinate of a marker in three).
+TEST(BodyFit, ASimilarityPerSegmentCanCarryEveryMarkerToItsLandmark) {
+  SKIP_WITHOUT_DATA(kRig);
+  const BaseBody& b = base();
+  const MarkerSet& set = MarkerSet::cmu41();
+  const CandidateSurface& surface = body_fit().surface();
+  const Eigen::MatrixX3d places = surface.positions() + 0.011 * surface.normals();
+  const auto place_of = [&](int vertex) -> Eigen::Vector3d {
+    return places.row(surface.state_of(vertex)).transpose();
+  };
+  MarkerPlacement placement;
+  placement.max_missing = 0;
+  std::vector<double> errors;
+  for (const SubjectSpec& s : subjects(Half::Development)) {
+    std::vector<std::pair<const ShapeTarget*, double>> targets;
+    for (const auto& [stem, w] : s.targets) targets.push_back({&b.targets.at(stem), w});
+    const Eigen::MatrixX3d shaped = apply_targets(b.mesh.V, targets);
+    for (const PoseSpec& pose : poses(Half::Development)) {
+      const SubjectFrame f = place_markers(pose_body(shaped, b.rig, pose.pose), b.body_faces,
+                                           b.landmarks, placement, 5);
+      std::map<std::string, std::pair<Eigen::Vector3d, int>> mapped;  // sum of maps, count
+      for (const SegmentDef& segment : set.segments()) {
+        if (segment.markers.size() < 3) continue;
+        Eigen::Matrix3Xd z(3, segment.markers.size()), x(3, segment.markers.size());
+        for (std::size_t i = 0; i < segment.markers.size(); ++i) {
+          const std::string& name = set.marker(segment.markers[i]);
+          z.col(Eigen::Index(i)) = f.frame.positions.col(f.frame.find(name));
+          x.col(Eigen::Index(i)) = place_of(f.truth.at(name));
+        }
+        const Eigen::Matrix4d T = Eigen::umeyama(z, x, true);
+        for (std::size_t i = 0; i < segment.markers.size(); ++i) {
+          auto& m = mapped.try_emplace(set.marker(segment.markers[i]), Eigen::Vector3d::Zero(), 0)
+                        .first->second;
+          m.first += T.topLeftCorner<3, 3>() * z.col(Eigen::Index(i)) + T.topRightCorner<3, 1>();
+          ++m.second;
+        }
+      }
+      for (const auto& [name, m] : mapped) {
+        Eigen::Index nearest = 0;
+        (places.rowwise() - (m.first / m.second).transpose())
+            .rowwise()
+            .squaredNorm()
+            .minCoeff(&nearest);
+        errors.push_back(1000.0 * (b.mesh.V.row(surface.vertex_of(int(nearest))) -
+                                   b.mesh.V.row(f.truth.at(name)))
+                                      .norm());
+      }
+    }
+  }
+  EXPECT_EQ(errors.size(), 16u * 37u);  // all but the thighs' and upper arms' two-marker pairs
+  EXPECT_LE(median(errors), 5.0);
+  EXPECT_GE(summarise(errors).within_20mm, 0.95);
+  EXPECT_LE(*std::max_element(errors.begin(), errors.end()), 50.0);
 }
 
 // A real CMU subject is another person than base.obj and placed the markers by hand: the
