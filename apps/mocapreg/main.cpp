@@ -144,7 +144,7 @@ CLI::App* add_suite_command(CLI::App& app, mocapreg::SuiteArgs& suite) {
                 "step-1 priors: rough (11 markers 10-30 mm off, as clicked), proposed (the same "
                 "markers as `mocapreg priors` finds them), truth (every landmark, and the body "
                 "fit held to each: a ceiling) or truth-starts (every landmark, the fit held by the "
-                "11 only: the body model's own bias apart from its starts)")
+                "11 only: what the fit does by itself from exact starts)")
       ->check(CLI::IsMember({"rough", "proposed", "truth", "truth-starts"}))
       ->capture_default_str();
   add_method_options(s, suite.request);

@@ -204,9 +204,9 @@ TEST(BodyFit, PlacesTheMeshsOwnRestPoseFromRoughPriors) {
 
 // Truth and truth-starts give the fit the same exact starts; under truth every marker's true
 // vertex also holds the fit, under truth-starts only the 11 suite markers do. Measured on the
-// development half, frame by frame: 7.0 and 17.2 mm (rough priors: 18.1): what stands between
-// the body fit and its targets is the body model, not its starts.
-TEST(BodyFit, TruthStartsAloneLeaveTheModelsOwnBias) {
+// development half, frame by frame: 7.0 and 17.2 mm (rough priors: 18.1): exact starts alone do
+// not keep the fit on the answer, though its segments could hold it (the next test).
+TEST(BodyFit, ExactStartsAloneDoNotKeepTheFitOnTheAnswer) {
   SKIP_WITHOUT_DATA(kRig);
   const auto shaped_median = [&](SuitePriors priors) {
     SuiteOptions o = dev_body_fit();

@@ -91,7 +91,7 @@ const std::vector<std::string>& suite_prior_markers();
 // clicks), the same markers as the mesh proposes them (mesh_priors.hpp), or every marker's
 // landmark vertex. Diagnostics, not results: under Truth the body fit is also held to every
 // true vertex; under TruthStarts only the 11 suite markers hold it, so the fit starts from exact
-// answers but finds its own (the body model's bias, apart from its starts).
+// answers but finds its own (what the fit does by itself, apart from its starts).
 enum class SuitePriors { Rough, Proposed, Truth, TruthStarts };
 // "rough", "proposed", "truth", "truth-starts"
 SuitePriors suite_priors_from_string(const std::string& name);
