@@ -97,10 +97,10 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
   // other messages so far (0 until computed). The distribute pass thus weights by the rest of
   // the belief. (Tables take no options: their messages are exact.)
   std::vector<double> weights;
-  auto weighted = [&](int e, const MessageOptions& base) {
-    MessageOptions o = base;
-    if (semiring != Semiring::Sum || !(base.sum_absolute_tolerance > 0.0) ||
-        !g.factors[std::size_t(g.edge_factor[std::size_t(e)])].pair)
+  auto weighted = [&](int e) {
+    MessageOptions o = options.messages;
+    if (semiring != Semiring::Sum || !(o.sum_absolute_tolerance > 0.0) ||
+        !into_pair(std::size_t(e)))
       return o;
     const int v = g.edge_var[std::size_t(e)];
     weights.resize(std::size_t(g.cards[std::size_t(v)]));
@@ -123,7 +123,7 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
       detail::variable_sum(g, n.var, f2v, n.parent_edge, v2f[pe]);
       shift = detail::normalise_log(v2f[pe], semiring);
     } else {
-      const MessageOptions o = weighted(n.parent_edge, options.messages);
+      const MessageOptions o = weighted(n.parent_edge);
       if (into_pair(pe)) {
         shift = make_incoming(other_edge(n.parent_edge));
         if (shift == kNegInf) detail::throw_zero_probability(evidence);
@@ -148,14 +148,12 @@ InferenceResult run_tree_bp(BPGraph g, const Evidence& evidence, Semiring semiri
     } else if (into_pair(std::size_t(n.parent_edge))) {
       const int e = other_edge(n.parent_edge);
       make_incoming(n.parent_edge);
-      detail::pair_to_variable(g, e, incoming, semiring, weighted(e, options.messages),
-                               f2v[std::size_t(e)], kernels);
+      detail::pair_to_variable(g, e, incoming, semiring, weighted(e), f2v[std::size_t(e)], kernels);
       detail::normalise_log(f2v[std::size_t(e)], semiring);
     } else {
       for (int e : g.factors[std::size_t(n.factor)].edges) {
         if (e == n.parent_edge) continue;
-        detail::factor_to_variable(g, e, v2f, semiring, weighted(e, options.messages),
-                                   f2v[std::size_t(e)], kernels);
+        detail::factor_to_variable(g, e, v2f, semiring, weighted(e), f2v[std::size_t(e)], kernels);
         detail::normalise_log(f2v[std::size_t(e)], semiring);
       }
     }

@@ -269,24 +269,11 @@ void leaf_bounds(const Columns& c, const Geometry& g, const Ball& t, double* __r
   }
 }
 
-// v[k] = in[s] + f(|p_s - q|) for the slots s in [begin, end), with the very operations of
-// DistancePotential::log_psi (so the values are the reference's, bit for bit).
-PGM_VECTOR_CLONES
-void values(const Geometry& g, int begin, int end, double qx, double qy, double qz,
-            double* __restrict v) {
-  const double *sx = g.sx + begin, *sy = g.sy + begin, *sz = g.sz + begin, *in = g.in + begin;
-  const int n = end - begin;
-  for (int k = 0; k < n; ++k) {
-    const double dx = sx[k] - qx, dy = sy[k] - qy, dz = sz[k] - qz;
-    const double s = g.a - std::sqrt(dx * dx + dy * dy + dz * dz);
-    v[k] = in[k] + -(s * s) / g.denom;
-  }
-}
-
-// The same for several leaves, one after the other: v gets the values of slots [begin[i],
-// end[i]) for i < n, in that order. Exact: bit for bit as above, as a max needs (its argmax);
-// otherwise with a multiplication for the division, within an ulp, which is all a sum needs (and
-// about 10% faster a sum-product tree on AVX2, where the division is what these loops wait on).
+// v gets in[s] + f(|p_s - q|) for the slots s of [begin[i], end[i]), i < n, one range after the
+// other. Exact: with the very operations of DistancePotential::log_psi (so the values are the
+// reference's, bit for bit), as a max needs (its argmax); otherwise with a multiplication for the
+// division, within an ulp, which is all a sum needs (and about 10% faster a sum-product tree on
+// AVX2, where the division is what these loops wait on).
 template <bool kExact>
 inline void leaf_values(const Geometry& g, const int* begin, const int* end, std::size_t n,
                         double qx, double qy, double qz, double* __restrict v) {
@@ -308,6 +295,13 @@ PGM_VECTOR_CLONES
 void values(const Geometry& g, const int* begin, const int* end, std::size_t n, double qx,
             double qy, double qz, double* __restrict v) {
   leaf_values<true>(g, begin, end, n, qx, qy, qz, v);
+}
+
+// The exact values of the slots in [begin, end).
+PGM_VECTOR_CLONES
+void values(const Geometry& g, int begin, int end, double qx, double qy, double qz,
+            double* __restrict v) {
+  leaf_values<true>(g, &begin, &end, 1, qx, qy, qz, v);
 }
 
 PGM_VECTOR_CLONES
@@ -588,7 +582,8 @@ class GroupSearch {
     }
   }
 
-  // The sum of exp(value - m) over block_'s sources, leaving out leaves below m - log(2 L / tol).
+  // The sum of exp(value - m) over block_'s sources, leaving out leaves below both
+  // m - log(2 L / tol) and the target's floor.
   double sum(int t, double m, double tol, double floor) {
     const auto k = std::size_t(t);
     const double qx = dst_.tx[k], qy = dst_.ty[k], qz = dst_.tz[k];
