@@ -39,7 +39,7 @@ node "$src/web/test/report_test.js" "$work/fr.html" 41 | grep -q "41 markers, 4 
 # The proposed priors, to check before use.
 "$bin" priors --mesh "$case/body.obj" -o "$work/p.json" --report "$work/p.html" 2> /dev/null || fail "priors --report"
 grep -q "up +Y (detected), front +Z (detected)" "$work/p.html" || fail "the priors page does not say the axes"
-node "$src/web/test/report_test.js" "$work/p.html" 16 || fail "p.html in Chromium"
+node "$src/web/test/report_test.js" "$work/p.html" 41 || fail "p.html in Chromium"
 
 # A result that names a vertex the mesh lacks: exit 2, the file named, nothing written.
 sed 's/"vertex": [0-9]*/"vertex": 99999999/' "$work/r.json" > "$work/bad.json"

@@ -80,7 +80,7 @@ TEST(MeshPriors, FindTheLandmarksOnBaseObjAndItsShapes) {
   const PriorProposal p = propose_priors(base().mesh, base().body);
   EXPECT_EQ(p.up.name(), "+Y");
   EXPECT_EQ(p.front.name(), "+Z");
-  EXPECT_EQ(p.priors.size(), 16u);
+  EXPECT_EQ(p.priors.size(), 41u);  // every marker of the CMU set
   expect_near_landmarks("base.obj", distances(base().mesh.V, p, base().landmark_vertices()));
   for (Half half : {Half::Development, Half::Test})
     for (const SubjectSpec& s : subjects(half)) {
@@ -104,10 +104,17 @@ TEST(MeshPriors, TheGeneratedBodyAtTwoResolutions) {
     const PriorProposal p = propose_priors(b.mesh, {});
     EXPECT_EQ(p.up.name(), "+Y");
     EXPECT_EQ(p.front.name(), "+Z");
-    // The generator puts its markers by its own rules, not base.obj's landmarks: a looser bound.
+    // The generator puts its markers by its own rules, not base.obj's landmarks: a looser bound,
+    // and looser still on the limbs, whose markers it puts at other shares of its bones (its
+    // UPA 5-9 cm from where base.obj's rule puts it).
     const auto d = distances(b.mesh.V, p, b.marker_vertex);
-    for (const auto& [name, m] : d)
-      EXPECT_LE(m, 0.05) << vertices << " " << name << "; all: " << listing(d);
+    EXPECT_EQ(d.size(), 41u);
+    for (const auto& [name, m] : d) {
+      const bool limb =
+          name.size() == 4 &&
+          std::string("UPA ELB FRM FIN SHN").find(name.substr(1)) != std::string::npos;
+      EXPECT_LE(m, limb ? 0.10 : 0.05) << vertices << " " << name << "; all: " << listing(d);
+    }
   }
 }
 

@@ -1,10 +1,11 @@
 #pragma once
-// Step-1 priors proposed from the mesh itself, for a humanoid standing in a rest pose (T- or
-// A-pose, arms 0-60 degrees below horizontal): the vertices of the landmarks CMU's marker guide
-// names for the first step's markers and the paper's (CLAV STRN C7 T10 LFWT RFWT LBWT RBWT LSHO
-// RSHO, LFHD RFHD LBHD RBHD, LKNE RKNE), found from the surface: its up axis (the one with two
-// legs at one end and a head at the other), its front (where the feet point), and each
-// landmark as the surface's extreme in a direction within a slice at a fraction of the height.
+// Priors proposed from the mesh itself, for a humanoid standing in a rest pose (T- or A-pose,
+// arms 0-60 degrees below horizontal): the vertices of the landmarks CMU's marker guide names
+// for all 41 markers, found from the surface: its up axis (the one with two legs at one end and a
+// head at the other), its front (where the feet point), the trunk's, head's and legs' landmarks
+// as the surface's extreme in a direction within a slice at a fraction of the height, and the
+// arms' from rings along each arm (limb_rings.hpp): the wrist where the hand starts to widen,
+// the elbow half-way to it.
 
 #include <Eigen/Core>
 #include <map>
@@ -44,5 +45,20 @@ struct PriorProposal {
 // near it, or landmarks in an order no standing body has.
 PriorProposal propose_priors(const TriMesh& mesh, const std::vector<int>& candidates,
                              const PriorProposalOptions& options = {});
+
+// Priors a person gave, completed by the mesh's proposal for the markers they do not name (of
+// those `known` lists): a marker's template place, even 1-3 cm off, tells the body fit what the
+// markers alone cannot, where along a limb's skin it sits (README). Nothing is added where the
+// mesh proposes nothing (not a standing humanoid) or where the proposal disagrees with the given
+// priors (their median distance above 5% of the height: another orientation, another body);
+// `note` says which.
+struct CompletedPriors {
+  std::map<std::string, int> priors;
+  std::vector<std::string> added;  // the markers the proposal gave
+  std::string note;                // one line: what was added, or why nothing was
+};
+CompletedPriors complete_priors(const TriMesh& mesh, const std::vector<int>& candidates,
+                                const std::map<std::string, int>& given,
+                                const std::vector<std::string>& known);
 
 }  // namespace registration

@@ -1,9 +1,11 @@
-// Step-1 priors from the mesh (mesh_priors.hpp): the body's axes from cross-sections of its
-// surface, then the evaluation's landmark rules (after CMU's marker guide) with the joints they
-// need estimated from the same cross-sections (the buttocks, the neck).
+// Priors from the mesh (mesh_priors.hpp): the body's axes from cross-sections of its surface,
+// then the evaluation's landmark rules (after CMU's marker guide) with the joints they need
+// estimated from the same cross-sections (the buttocks, the neck, the ankle) or from rings along
+// the arms (the wrist, the elbow).
 
 #include "registration/mesh_priors.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cctype>
@@ -12,6 +14,7 @@
 #include <limits>
 #include <map>
 
+#include "limb_rings.hpp"
 #include "pgm/error.hpp"
 
 namespace registration {
@@ -97,6 +100,7 @@ class Body {
   }
 
   const std::vector<int>& vertices() const { return vertices_; }
+  const Eigen::MatrixX3d& V() const { return V_; }
   const std::vector<Eigen::Vector3i>& faces() const { return faces_; }
   Vec at(int v) const { return V_.row(v).transpose(); }
   Vec extent() const { return hi_ - lo_; }
@@ -327,6 +331,7 @@ class Landmarks {
     out["STRN"] = at(0.0, y(body_.at(clav)) - 0.105 * H, f_.front, "STRN (xiphoid process)");
     out["C7"] = at(0.0, neck01, -f_.front, "C7 (base of the neck at the back)");
     out["T10"] = at(0.0, 0.70 * H, -f_.front, "T10 (mid back)");
+    out["RBAC"] = at(-0.055 * H, 0.775 * H, -f_.front, "RBAC (right scapula)");
     const double hip = hip_ * H, hip_x = 0.0628 * H;
     const double shoulder_level = (neck_ - 0.07) * H, shoulder_x = 0.1016 * H;
     const double knee = 0.2794 * H;
@@ -349,10 +354,164 @@ class Landmarks {
           },
           S + "KNE (lateral knee)");
     }
+    for (int s : {1, -1}) {
+      arm(s, out);
+      leg(s, out);
+    }
     return out;
   }
 
  private:
+  // The arm on side s (+1 left) as rings from where it leaves the trunk (mesh_priors.hpp): the
+  // wrist where the arm is narrowest between forearm and hand, the elbow at a share of the way
+  // there, and each marker the vertex furthest along a direction across the arm there.
+  void arm(int s, std::map<std::string, int>& out) const {
+    const double H = f_.height, w = 0.006 * H;
+    const std::string S = s > 0 ? "L" : "R";
+    std::vector<char> in_arm(std::size_t(body_.V().rows()), 0);
+    std::vector<int> root;
+    for (int v : body_.vertices()) {
+      const Vec p = body_.at(v);
+      if (s * x(p) > kArmCut * H && f_.level(p) > 0.40) {
+        in_arm[std::size_t(v)] = 1;
+        if (s * x(p) < (kArmCut + 0.01) * H) root.push_back(v);
+      }
+    }
+    if (root.empty()) throw pgm::Error("mesh priors: no " + S + " arm beside the trunk");
+    const detail::LimbRings rings(body_.V(), body_.faces(), in_arm, root);
+    const double length = rings.length();
+    // The wrist: past the forearm's narrowest ring, where the hand starts: the arm 20% wider
+    // for 1% of the height on (the narrowest ring itself lies anywhere along a slim forearm).
+    double wrist = 0.0, narrowest = INFINITY;
+    const double step = 0.0025 * H;
+    for (double d = 0.55 * length; d <= 0.85 * length; d += step)
+      if (const double r = rings.radius(d, w); r > 0.0 && r < narrowest) narrowest = r, wrist = d;
+    for (double d = wrist; d <= 0.9 * length; d += step)
+      if (rings.radius(d, w) > 1.2 * narrowest && rings.radius(d + 2 * step, w) > 1.2 * narrowest &&
+          rings.radius(d + 4 * step, w) > 1.2 * narrowest) {
+        wrist = std::max(wrist, d - kWristBefore * H);
+        break;
+      }
+    const double elbow = kElbowShare * wrist;
+    // The upper arm's axis from its distal half (near the root the rings take in the armpit),
+    // its length taken as the forearm's.
+    const Vec c_elbow = rings.centre(elbow, w), c_wrist = rings.centre(wrist, w);
+    const Vec upper = (c_elbow - rings.centre(0.5 * elbow, w)).normalized(),
+              fore = (c_wrist - c_elbow).normalized();
+    const Vec c_root = c_elbow - (c_wrist - c_elbow).norm() * upper;
+    const Vec lateral = s * f_.left;
+    const auto arm_vertex = [&](const Vec& centre, const Vec& u, const Vec& dir,
+                                const std::string& what) {
+      return on_section(centre, u, dir, in_arm, what);
+    };
+    out[S + "UPA"] = arm_vertex(c_root + (s > 0 ? 0.5 : 0.4) * (c_elbow - c_root), upper, lateral,
+                                S + "UPA (lateral upper arm)");
+    out[S + "ELB"] = arm_vertex(c_elbow, upper, lateral, S + "ELB (lateral epicondyle)");
+    out[S + "FRM"] = arm_vertex(0.5 * (c_elbow + c_wrist), fore, lateral, S + "FRM (forearm)");
+    // Thumb to little finger: the wrist's widest direction across the arm, thumb to the front.
+    const std::vector<int> ring = rings.ring(wrist, w);
+    Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
+    for (int v : ring) {
+      Vec p = body_.at(v) - c_wrist;
+      p -= p.dot(fore) * fore;
+      spread += p * p.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(spread);
+    Vec thumb = eig.eigenvectors().col(2);
+    if (thumb.dot(f_.front) < 0.0) thumb = -thumb;
+    out[S + "WRA"] = arm_vertex(c_wrist, fore, thumb, S + "WRA (radial styloid)");
+    out[S + "WRB"] = arm_vertex(c_wrist, fore, -thumb, S + "WRB (ulnar styloid)");
+    const double knuckles = wrist + kFinReach * H;
+    const Vec hand = (rings.centre(knuckles, w) - c_wrist).normalized();
+    Vec back = hand.cross(thumb).normalized();
+    if (back.dot(lateral + f_.up) < 0.0) back = -back;
+    out[S + "FIN"] =
+        arm_vertex(rings.centre(knuckles, w), hand, back, S + "FIN (back of the hand)");
+  }
+
+  // The leg on side s from horizontal slices: the ankle at a share of the height, the foot's
+  // front from its furthest point forward, the shin and thigh at shares of the joints' levels.
+  void leg(int s, std::map<std::string, int>& out) const {
+    const double H = f_.height;
+    const std::string S = s > 0 ? "L" : "R";
+    const Vec lateral = s * f_.left;
+    const double ankle = kAnkleLevel * H, knee = kKneeJointLevel * H, hip = hip_ * H;
+    const double ankle_x = slices_.leg(kAnkleLevel + 0.03, s);
+    const auto own_leg = [&](const Vec& p, double leg_x) {
+      return (x(p) - leg_x) * s > -0.08 * H && std::abs(x(p) - leg_x) <= 0.08 * H;
+    };
+    const auto extreme_at = [&](double level, const Vec& dir, const std::string& what) {
+      const double leg_x = slices_.leg(level / H, s);
+      return best(
+          [&](const Vec& p) {
+            if (!own_leg(p, leg_x)) return -std::numeric_limits<double>::infinity();
+            return p.dot(dir) - std::pow(y(p) - level, 2) / kOffLine;
+          },
+          what);
+    };
+    out[S + "ANK"] = extreme_at(ankle, lateral, S + "ANK (lateral malleolus)");
+    out[S + "SHN"] =
+        extreme_at(knee + (s > 0 ? 0.5 : 0.35) * (ankle - knee), f_.front, S + "SHN (shin)");
+    out[S + "THI"] = extreme_at(hip + 0.55 * (knee - hip), lateral, S + "THI (lateral thigh)");
+    out[S + "HEE"] = best(
+        [&](const Vec& p) {
+          if (!own_leg(p, ankle_x)) return -std::numeric_limits<double>::infinity();
+          return -p.dot(f_.front) -
+                 (std::pow(x(p) - ankle_x, 2) + std::pow(y(p) - kHeelLevel * H, 2)) / kOffLine;
+        },
+        S + "HEE (back of the heel)");
+    // The foot from its furthest points back (the heel's vertex) and forward (the toes): the
+    // metatarsal heads at shares of its length behind the toes.
+    double tip = -INFINITY;
+    for (int v : body_.vertices())
+      if (const Vec p = body_.at(v); y(p) < 0.03 * H && own_leg(p, ankle_x))
+        tip = std::max(tip, p.dot(f_.front));
+    const double foot = tip - body_.at(out[S + "HEE"]).dot(f_.front);
+    const auto forefoot = [&](double behind_tip, const Vec& dir, double level, double to_x,
+                              const std::string& what) {
+      const double z0 = tip - behind_tip * foot;
+      return best(
+          [&](const Vec& p) {
+            if (!own_leg(p, ankle_x) || y(p) > 0.06 * H)
+              return -std::numeric_limits<double>::infinity();
+            const double off = std::pow(p.dot(f_.front) - z0, 2) +
+                               (level >= 0.0 ? std::pow(y(p) - level, 2) : 0.0) +
+                               (std::isnan(to_x) ? 0.0 : std::pow(x(p) - to_x, 2));
+            return p.dot(dir) - off / kOffLine;
+          },
+          what);
+    };
+    out[S + "TOE"] = forefoot(kToeShare, f_.up, -1.0, ankle_x, S + "TOE (top of the forefoot)");
+    out[S + "MT5"] =
+        forefoot(kMt5Share, lateral, 0.01 * H, std::nan(""), S + "MT5 (lateral forefoot)");
+  }
+
+  // Of the vertices `in` holds within 12 cm of a cross-section (centre, axis u): the furthest
+  // along dir made perpendicular to u, less a price on its distance from the section.
+  int on_section(const Vec& centre, const Vec& u, const Vec& dir, const std::vector<char>& in,
+                 const std::string& what) const {
+    const Vec across = (dir - dir.dot(u) * u).normalized();
+    return best(
+        [&](const Vec& p) -> double {
+          return (p - centre).norm() < 0.12
+                     ? p.dot(across) - std::pow((p - centre).dot(u), 2) / kOffLine
+                     : -INFINITY;
+        },
+        what, &in);
+  }
+
+  // Shares of the height and of the arm, read off base.obj and the development shapes.
+  static constexpr double kArmCut = 0.105;  // the arm's root: this far from the mid-line
+  static constexpr double kElbowShare = 0.5;
+  static constexpr double kWristBefore = 0.003;  // the joint: this far before the hand widens // of
+                                                 // the way from the root to the wrist
+  static constexpr double kFinReach = 0.046;       // past the wrist: the metacarpal heads
+  static constexpr double kAnkleLevel = 0.047;     // the malleoli
+  static constexpr double kHeelLevel = 0.036;      // the heel marker, level with the toe's
+  static constexpr double kKneeJointLevel = 0.27;  // the knee joint (the marker is a little higher)
+  static constexpr double kToeShare = 0.27;        // of the foot's length behind the toes' tip
+  static constexpr double kMt5Share = 0.33;
+
   // Off the line a landmark is sought along, d metres cost d^2 / kOffLine of extremity.
   static constexpr double kOffLine = 0.04;
 
@@ -360,11 +519,12 @@ class Landmarks {
   double x(const Vec& p) const { return f_.lateral(p); }
 
   template <class Score>
-  int best(Score score, const std::string& what) const {
+  int best(Score score, const std::string& what, const std::vector<char>* in = nullptr) const {
     int out = -1;
     double top = -INFINITY;
     for (int v : body_.vertices())
-      if (const double s = score(body_.at(v)); s > top) top = s, out = v;
+      if (!in || (*in)[std::size_t(v)])
+        if (const double s = score(body_.at(v)); s > top) top = s, out = v;
     if (out < 0) throw pgm::Error("mesh priors: no vertex for " + what);
     return out;
   }
@@ -477,6 +637,44 @@ PriorProposal propose_priors(const TriMesh& mesh, const std::vector<int>& candid
         "mesh priors: the shoulders or knees are not on their sides: not a body "
         "facing " +
         out.front.name() + " with " + out.up.name() + " up");
+  return out;
+}
+
+CompletedPriors complete_priors(const TriMesh& mesh, const std::vector<int>& candidates,
+                                const std::map<std::string, int>& given,
+                                const std::vector<std::string>& known) {
+  CompletedPriors out;
+  out.priors = given;
+  PriorProposal proposal;
+  try {
+    proposal = propose_priors(mesh, candidates);
+  } catch (const pgm::Error& e) {
+    out.note = std::string("priors from the mesh: none (") + e.what() + ")";
+    return out;
+  }
+  std::vector<double> gaps;
+  for (const auto& [name, v] : given)
+    if (const auto it = proposal.priors.find(name);
+        it != proposal.priors.end() && v >= 0 && v < mesh.num_vertices())
+      gaps.push_back((mesh.V.row(v) - mesh.V.row(it->second)).norm());
+  std::sort(gaps.begin(), gaps.end());
+  if (!gaps.empty() && gaps[gaps.size() / 2] > 0.05 * proposal.height) {
+    out.note = "priors from the mesh: none (they lie a median " +
+               std::to_string(int(std::round(1000.0 * gaps[gaps.size() / 2]))) +
+               " mm from the given ones: another orientation or another body?)";
+    return out;
+  }
+  for (const auto& [name, v] : proposal.priors)
+    if (!given.count(name) && std::find(known.begin(), known.end(), name) != known.end()) {
+      out.priors[name] = v;
+      out.added.push_back(name);
+    }
+  out.note =
+      "priors from the mesh: " + std::to_string(out.added.size()) + " markers (" +
+      (gaps.empty() ? std::string("none given to check them against")
+                    : "median " + std::to_string(int(std::round(1000.0 * gaps[gaps.size() / 2]))) +
+                          " mm from the given ones") +
+      ")";
   return out;
 }
 
