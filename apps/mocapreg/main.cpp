@@ -140,12 +140,16 @@ CLI::App* add_suite_command(CLI::App& app, mocapreg::SuiteArgs& suite) {
   s->add_flag("--real,!--no-real", suite.real, "also the real CMU trials");
   s->add_flag("--compare,!--no-compare", suite.compare, "also the paper's method");
   s->add_flag("--per-case", suite.per_case, "a row and the marker errors per case");
-  s->add_option("--priors", suite.priors,
-                "step-1 priors: rough (11 markers 10-30 mm off, as clicked), proposed (the same "
-                "markers as `mocapreg priors` finds them), truth (every landmark, and the body "
-                "fit held to each: a ceiling) or truth-starts (every landmark, the fit held by the "
-                "11 only: what the fit does by itself from exact starts)")
-      ->check(CLI::IsMember({"rough", "proposed", "truth", "truth-starts"}))
+  s->add_option(
+       "--priors", suite.priors,
+       "step-1 priors: rough (11 markers 10-30 mm off, as clicked), proposed (the same "
+       "markers as `mocapreg priors` finds them), truth (every landmark, and the body "
+       "fit held to each: a ceiling) or truth-starts (every landmark, the fit held by the "
+       "11 only: what the fit does by itself from exact starts) or rough-atlas (rough, and "
+       "the mesh's proposals for the other markers moved 10-30 mm too: a template whose "
+       "rules miss). Under all but the last, the body fit completes the priors from the "
+       "mesh")
+      ->check(CLI::IsMember({"rough", "proposed", "truth", "truth-starts", "rough-atlas"}))
       ->capture_default_str();
   add_method_options(s, suite.request);
   s->add_flag("-q,--quiet", suite.quiet, "no progress on standard error");

@@ -1,6 +1,7 @@
 #include "registration/registrar.hpp"
 
 #include "pgm/error.hpp"
+#include "registration/mesh_priors.hpp"
 
 namespace registration {
 
@@ -41,6 +42,17 @@ Registrar::Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet
     : surface_(mesh, std::move(candidates)), set_(std::move(set)), options_(std::move(options)) {
   validate(options_);
   priors_ = first_step_priors(priors, set_, surface_);
+  // The body fit's places from the mesh, for the markers the priors do not name.
+  std::map<std::string, int> places = options_.bodyfit.places;
+  if (places.empty() && options_.bodyfit.mesh_priors && options_.method != Method::Paper) {
+    std::vector<std::string> names;
+    for (std::size_t m = 0; m < set_.size(); ++m) names.push_back(set_.marker(int(m)));
+    const CompletedPriors completed = complete_priors(mesh, surface_.candidates(), priors, names);
+    for (const std::string& name : completed.added) places[name] = completed.priors.at(name);
+    if (options_.progress) options_.progress(completed.note);
+  }
+  for (const auto& [m, v] : first_step_priors(places, set_, surface_, 0))
+    if (!priors_.count(m)) places_[m] = v;
 }
 
 Registration Registrar::run(const MarkerFrame& frame, const BoneRotations* bones) const {
@@ -58,7 +70,7 @@ Registration Registrar::run(const MarkerFrame& frame, const BoneRotations* bones
                                   options_.articulated, options_.progress);
     case Method::BodyFit:
       return register_bodyfit(surface_, set_, priors_, frame, options_.paper, options_.bodyfit,
-                              options_.progress);
+                              places_, options_.progress);
   }
   throw pgm::Error("unknown registration method");
 }

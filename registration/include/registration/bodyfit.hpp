@@ -21,6 +21,7 @@
 // marker's confidence comes from its misfit, its segments' joint gaps, how far the fits disagree
 // about it, how far it moved from the paper's answer and how far down the body tree it hangs.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ struct BodyFitOptions {
   // The prior markers whose answers hold the body from sliding along the skin (marker names;
   // empty: every prior). The others still start the fit.
   std::vector<std::string> holding_priors;
+  // Markers the given priors do not name get places on the template that the mesh proposes
+  // (complete_priors in mesh_priors.hpp; Registrar), which start and hold the fit.
+  bool mesh_priors = true;
+  // Given places (marker -> vertex) instead of the mesh's proposals, where not empty.
+  std::map<std::string, int> places;
 };
 
 // Throws pgm::Error for a marker offset outside 0-0.05 m or a fraction that is not positive.
@@ -42,10 +48,12 @@ struct BodyFitOptions {
 void validate(const BodyFitOptions& options);
 
 // Registers one frame: register_paper with `start` (without bone rotations: the body fit uses
-// the markers alone), then the body fit. Throws as register_paper does.
+// the markers alone), then the body fit. `places`: marker -> vertex on the template for markers
+// the priors do not name (the mesh's proposals, complete_priors in mesh_priors.hpp; may be
+// empty): they start and hold the fit as the priors' answers do. Throws as register_paper does.
 Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& set,
                               const FirstStepPriors& priors, const MarkerFrame& frame,
                               const PaperOptions& start, const BodyFitOptions& options,
-                              const Progress& progress = {});
+                              const FirstStepPriors& places = {}, const Progress& progress = {});
 
 }  // namespace registration

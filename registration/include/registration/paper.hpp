@@ -34,9 +34,9 @@ void validate(const PaperOptions& options);
 // The first step's O_k: marker index (into the marker set) -> candidate vertex.
 using FirstStepPriors = std::map<int, int>;
 // From marker name -> vertex. Throws pgm::Error naming an unknown marker or a vertex that is out
-// of range or not a candidate, or for fewer than three priors.
+// of range or not a candidate, or for fewer than `minimum` priors.
 FirstStepPriors first_step_priors(const std::map<std::string, int>& priors, const MarkerSet& set,
-                                  const CandidateSurface& surface);
+                                  const CandidateSurface& surface, std::size_t minimum = 3);
 
 // Registers one frame. `bones` (optional): bone_rotations for this frame, the parts' M_p. Throws
 // pgm::Error when fewer than three prior markers are present in the frame, or when `bones` lacks

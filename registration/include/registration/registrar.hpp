@@ -54,6 +54,7 @@ class Registrar {
   MarkerSet set_;
   RegistrationOptions options_;
   FirstStepPriors priors_;
+  FirstStepPriors places_;  // the body fit's: the mesh's proposals for markers priors_ lacks
 };
 
 }  // namespace registration

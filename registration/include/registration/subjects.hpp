@@ -85,15 +85,22 @@ SubjectFrame place_markers(const Eigen::MatrixX3d& V, const TriMesh& topology,
 // from its landmark (deterministic in `seed`).
 std::map<std::string, int> rough_priors(const BaseBody& base, const std::vector<std::string>& names,
                                         unsigned seed);
+// The mesh's proposals (mesh_priors.hpp) for the markers suite_prior_markers lacks, each moved as
+// rough_priors moves a click: the places a template whose landmark rules miss would give.
+std::map<std::string, int> rough_places(const BaseBody& base, unsigned seed);
 // CLAV STRN C7 T10 LFWT RFWT LSHO RSHO LFHD LKNE RKNE.
 const std::vector<std::string>& suite_prior_markers();
 // Where the suite's step-1 priors come from: rough_priors of suite_prior_markers (a person's
 // clicks), the same markers as the mesh proposes them (mesh_priors.hpp), or every marker's
-// landmark vertex. Diagnostics, not results: under Truth the body fit is also held to every
-// true vertex; under TruthStarts only the 11 suite markers hold it, so the fit starts from exact
-// answers but finds its own (what the fit does by itself, apart from its starts).
-enum class SuitePriors { Rough, Proposed, Truth, TruthStarts };
-// "rough", "proposed", "truth", "truth-starts"
+// landmark vertex. Either way the body fit completes them with the mesh's proposals for the
+// markers they do not name (complete_priors), which on base.obj, whose landmark rules the
+// proposals follow, lie near the landmarks. RoughAtlas moves those 10-30 mm as well: what a
+// template whose rules miss gives. Diagnostics, not results: under Truth the body fit is also
+// held to every true vertex; under TruthStarts only the 11 suite markers hold it, so the fit
+// starts from exact answers but finds its own (what the fit does by itself, apart from its
+// starts).
+enum class SuitePriors { Rough, Proposed, Truth, TruthStarts, RoughAtlas };
+// "rough", "proposed", "truth", "truth-starts", "rough-atlas"
 SuitePriors suite_priors_from_string(const std::string& name);
 std::map<std::string, int> suite_priors(const BaseBody& base, SuitePriors source, unsigned seed);
 

@@ -39,8 +39,9 @@ struct FitProblem {
 };
 
 FitProblem fit_problem(const CandidateSurface& surface, const MarkerSet& set,
-                       const FirstStepPriors& priors, const MarkerFrame& frame,
-                       const Registration& paper, const std::vector<std::string>& holding) {
+                       const FirstStepPriors& priors, const FirstStepPriors& places,
+                       const MarkerFrame& frame, const Registration& paper,
+                       const std::vector<std::string>& holding) {
   FitProblem p;
   detail::BodyFitInput& in = p.in;
   in.surface = &surface;
@@ -53,10 +54,12 @@ FitProblem fit_problem(const CandidateSurface& surface, const MarkerSet& set,
     const int mi = set.find(m.name);
     p.slot_of_marker[std::size_t(mi)] = int(in.z.size());
     in.z.push_back(frame.positions.col(frame.find(m.name)));
-    in.start.push_back(surface.state_of(m.vertex));
+    const auto place = places.find(mi);
+    const bool from_mesh = place != places.end() && !priors.count(mi);
+    in.start.push_back(surface.state_of(from_mesh ? place->second : m.vertex));
     const bool holds =
         holding.empty() || std::find(holding.begin(), holding.end(), m.name) != holding.end();
-    in.trusted_start.push_back(priors.count(mi) && holds ? 1 : 0);
+    in.trusted_start.push_back((priors.count(mi) || from_mesh) && holds ? 1 : 0);
   }
   for (std::size_t m = 0; m < set.size(); ++m)
     if (p.slot_of_marker[m] >= 0) position[m] = &in.z[std::size_t(p.slot_of_marker[m])];
@@ -138,7 +141,7 @@ void validate(const BodyFitOptions& options) {
 Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& set,
                               const FirstStepPriors& priors, const MarkerFrame& frame,
                               const PaperOptions& start, const BodyFitOptions& options,
-                              const Progress& progress) {
+                              const FirstStepPriors& places, const Progress& progress) {
   for (const std::string& name : options.holding_priors)
     if (set.find(name) < 0)
       throw pgm::Error("body fit: holding prior \"" + name + "\" is not a marker of the set");
@@ -153,7 +156,8 @@ Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& 
     return result;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const FitProblem p = fit_problem(surface, set, priors, frame, result, options.holding_priors);
+  const FitProblem p =
+      fit_problem(surface, set, priors, places, frame, result, options.holding_priors);
   // The main fit, a looser and a stiffer one: the answer is centred on the mean of the main and
   // the stiffer fit (less sensitive to the weights than either; the looser fit, which sets
   // limbs freer of their parents, is furthest off on the development half: 27.8 mm alone, the

@@ -85,6 +85,10 @@ TrialRegistration register_trial(const RegistrationRequest& r) {
   const std::vector<int> candidates =
       naming(r.mesh, [&] { return vertices_of_groups(out.mesh, r.mesh_groups); });
   const MarkerSet set = r.marker_set.empty() ? MarkerSet::cmu41() : MarkerSet::read(r.marker_set);
+  // The trial first: a bad one is refused before any progress is said.
+  const MarkerTrial trial = read_markers(r.markers);
+  const std::vector<std::size_t> frames = chosen_frames(r, trial, set);
+  const std::vector<std::optional<BoneRotations>> bones = frame_bones(r, frames);
   // Without a priors file, the priors the mesh itself suggests (mesh_priors.hpp).
   std::map<std::string, int> priors;
   if (r.priors.empty()) {
@@ -98,10 +102,6 @@ TrialRegistration register_trial(const RegistrationRequest& r) {
   const std::string priors_source = r.priors.empty() ? r.mesh + " (proposed priors)" : r.priors;
   const Registrar registrar = naming(
       priors_source, [&] { return Registrar(out.mesh, candidates, set, priors, r.options); });
-
-  const MarkerTrial trial = read_markers(r.markers);
-  const std::vector<std::size_t> frames = chosen_frames(r, trial, set);
-  const std::vector<std::optional<BoneRotations>> bones = frame_bones(r, frames);
   std::vector<Registration> results;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < frames.size(); ++i) {

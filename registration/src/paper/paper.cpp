@@ -283,7 +283,7 @@ void validate(const PaperOptions& options) {
 }
 
 FirstStepPriors first_step_priors(const std::map<std::string, int>& priors, const MarkerSet& set,
-                                  const CandidateSurface& surface) {
+                                  const CandidateSurface& surface, std::size_t minimum) {
   FirstStepPriors out;
   for (const auto& [name, v] : priors) {
     const int m = set.find(name);
@@ -299,8 +299,8 @@ FirstStepPriors first_step_priors(const std::map<std::string, int>& priors, cons
                        " is not a candidate vertex (outside the selected mesh groups)");
     out[m] = v;
   }
-  if (out.size() < 3)
-    throw pgm::Error("priors: at least three markers are needed, got " +
+  if (out.size() < minimum)
+    throw pgm::Error("priors: at least " + std::to_string(minimum) + " markers are needed, got " +
                      std::to_string(out.size()));
   return out;
 }

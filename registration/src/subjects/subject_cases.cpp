@@ -192,12 +192,30 @@ const std::vector<std::string>& suite_prior_markers() {
   return names;
 }
 
+namespace {
+
+// A body vertex 10-30 mm from `centre`, drawn from rng.
+int vertex_near(const BaseBody& base, const Eigen::Vector3d& centre, std::mt19937& rng,
+                const std::string& name) {
+  std::vector<int> ring;
+  for (int v : base.body) {
+    const double d = (base.mesh.V.row(v).transpose() - centre).norm();
+    if (d >= 0.010 && d <= 0.030) ring.push_back(v);
+  }
+  if (ring.empty()) throw pgm::Error("rough_priors: no vertex 10-30 mm from " + name);
+  return ring[std::uniform_int_distribution<std::size_t>(0, ring.size() - 1)(rng)];
+}
+
+}  // namespace
+
 SuitePriors suite_priors_from_string(const std::string& name) {
   if (name == "rough") return SuitePriors::Rough;
   if (name == "proposed") return SuitePriors::Proposed;
   if (name == "truth") return SuitePriors::Truth;
   if (name == "truth-starts") return SuitePriors::TruthStarts;
-  throw pgm::Error("suite priors are rough, proposed, truth or truth-starts, not \"" + name + "\"");
+  if (name == "rough-atlas") return SuitePriors::RoughAtlas;
+  throw pgm::Error("suite priors are rough, proposed, truth, truth-starts or rough-atlas, not \"" +
+                   name + "\"");
 }
 
 std::map<std::string, int> suite_priors(const BaseBody& base, SuitePriors source, unsigned seed) {
@@ -212,9 +230,20 @@ std::map<std::string, int> suite_priors(const BaseBody& base, SuitePriors source
       return out;
     }
     case SuitePriors::Rough:
+    case SuitePriors::RoughAtlas:
       break;
   }
   return rough_priors(base, suite_prior_markers(), seed);
+}
+
+std::map<std::string, int> rough_places(const BaseBody& base, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::map<std::string, int> out;
+  const auto clicked = suite_prior_markers();
+  for (const auto& [name, v] : propose_priors(base.mesh, base.body).priors)
+    if (std::find(clicked.begin(), clicked.end(), name) == clicked.end())
+      out[name] = vertex_near(base, base.mesh.V.row(v).transpose(), rng, name);
+  return out;
 }
 
 std::map<std::string, int> rough_priors(const BaseBody& base, const std::vector<std::string>& names,
@@ -225,14 +254,7 @@ std::map<std::string, int> rough_priors(const BaseBody& base, const std::vector<
   for (const std::string& name : names) {
     const auto it = landmarks.find(name);
     if (it == landmarks.end()) throw pgm::Error("rough_priors: no landmark for " + name);
-    const Eigen::Vector3d centre = base.mesh.V.row(it->second);
-    std::vector<int> ring;
-    for (int v : base.body) {
-      const double d = (base.mesh.V.row(v).transpose() - centre).norm();
-      if (d >= 0.010 && d <= 0.030) ring.push_back(v);
-    }
-    if (ring.empty()) throw pgm::Error("rough_priors: no vertex 10-30 mm from " + name);
-    out[name] = ring[std::uniform_int_distribution<std::size_t>(0, ring.size() - 1)(rng)];
+    out[name] = vertex_near(base, base.mesh.V.row(it->second).transpose(), rng, name);
   }
   return out;
 }

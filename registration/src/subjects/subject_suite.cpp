@@ -35,10 +35,13 @@ double since(std::chrono::steady_clock::time_point t0) {
 }
 
 // The registration options of a suite run: under TruthStarts the body fit is held by the 11
-// suite markers alone, as it is from rough priors.
-RegistrationOptions suite_registration(const SuiteOptions& options) {
+// suite markers alone, as it is from rough priors; under RoughAtlas its places from the mesh are
+// moved 10-30 mm.
+RegistrationOptions suite_registration(const BaseBody& base, const SuiteOptions& options,
+                                       unsigned seed) {
   RegistrationOptions r = options.registration;
   if (options.priors == SuitePriors::TruthStarts) r.bodyfit.holding_priors = suite_prior_markers();
+  if (options.priors == SuitePriors::RoughAtlas) r.bodyfit.places = rough_places(base, seed + 1u);
   return r;
 }
 
@@ -49,7 +52,7 @@ class SuiteRunner {
       : base_(base),
         options_(options),
         reg_(base.mesh, base.body, MarkerSet::cmu41(), suite_priors(base, options.priors, seed),
-             suite_registration(options)) {}
+             suite_registration(base, options, seed)) {}
 
   CaseErrors frame(const std::string& name, const SubjectFrame& f) const {
     const auto t0 = std::chrono::steady_clock::now();
@@ -134,7 +137,8 @@ std::vector<RealTrialReport> run_real_trials(const BaseBody& base,
                                              const std::filesystem::path& data_dir,
                                              const SuiteOptions& options) {
   const Registrar reg(base.mesh, base.body, MarkerSet::cmu41(),
-                      suite_priors(base, options.priors, 37u), suite_registration(options));
+                      suite_priors(base, options.priors, 37u),
+                      suite_registration(base, options, 37u));
   const auto truth = base.landmark_vertices();
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(data_dir / "mocap"))
