@@ -11,15 +11,18 @@
 //    both front ones and the chest's front direction); where the marker two segments share is
 //    missing, at the marker set's stand-in joint (the elbow from FRM and the wrist bar),
 //  - a segment turns little against its parent (a prior that gives way to a deep bend) and keeps
-//    its parent's scale unless the markers say otherwise, and the prior markers' answers hold
-//    the body from sliding along the skin; shanks and forearms start lined up with their parent,
-//    as the template's limbs are straight in its rest pose.
+//    its parent's scale unless the markers say otherwise, and the prior markers' answers and
+//    the other markers' places on the template (`places`: the mesh's proposals) hold the body
+//    from sliding along the skin, which the distance to the skin leaves free along a limb;
+//    shanks and forearms start lined up with their parent, as the template's limbs are
+//    straight in its rest pose.
 // Three such fits (the weights, looser and stiffer priors): the main and the stiffer one are
 // averaged (the looser one only says where the markers do not pin the body); the answer is the
 // exact max-product MRF of eq. 1 around the fitted marker points and eq. 2 with the fitted
 // body's distances between markers that share a segment, on their minimum spanning tree. A
 // marker's confidence comes from its misfit, its segments' joint gaps, how far the fits disagree
-// about it, how far it moved from the paper's answer and how far down the body tree it hangs.
+// about it, how far it lies from where the fit started it (a prior's answer or the mesh's
+// proposed place) and how far down the body tree it hangs.
 
 #include <map>
 #include <string>

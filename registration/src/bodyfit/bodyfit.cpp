@@ -21,13 +21,14 @@ using Vec = Eigen::Vector3d;
 
 // The confidence is a Gaussian in what makes a placement doubtful, each term over the scale at
 // which it starts to (chosen on the development half of the subjects suite, subjects.hpp): the
-// marker's misfit to the skin and its segments' joint gaps (metres), how far the answer moved
-// from the paper's and how far the looser or stiffer fit puts the marker (metres), and how many
-// segments it hangs below the root (a hand rests on every fit above it).
+// marker's misfit to the skin and its segments' joint gaps (metres), how far the answer lies from
+// where the fit started it (a prior's answer or the mesh's proposed place: the fit moved it
+// against what the template says) and how far the looser or stiffer fit puts the marker
+// (metres), and how many segments it hangs below the root (a hand rests on every fit above it).
 struct ConfidenceScales {
   double residual, joint_gap, moved, instability, depth;
 };
-constexpr ConfidenceScales kConfidence{0.003, 0.003, 0.04, 0.02, 4.0};
+constexpr ConfidenceScales kConfidence{0.003, 0.006, 0.01, 0.04, 8.0};
 
 // The frame's markers as the fit's slots (in the paper's order), each segment's members, and
 // each segment's joints with its parent: the markers they share, else the marker set's joint
@@ -183,7 +184,7 @@ Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& 
 
   for (std::size_t k = 0; k < n; ++k) {
     PlacedMarker& m = result.markers[k];
-    const Vec paper_position = m.position;
+    const Vec start_position = surface.positions().row(p.in.start[k]).transpose();
     m.vertex = surface.vertex_of(map.candidate[k]);
     m.position = surface.position(m.vertex).transpose();
     m.fit_residual = (Q.row(map.candidate[k]).transpose() - centre[k]).norm();
@@ -192,7 +193,7 @@ Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& 
         std::max((loose.y[k] - fit.y[k]).norm(), (stiff.y[k] - fit.y[k]).norm());
     const double doubt[] = {
         fit.residual[k] / kConfidence.residual, fit.joint_gap[k] / kConfidence.joint_gap,
-        (m.position - paper_position).norm() / kConfidence.moved,
+        (m.position - start_position).norm() / kConfidence.moved,
         instability / kConfidence.instability, double(p.depth[k]) / kConfidence.depth};
     double sum = 0.0;
     for (double d : doubt) sum += d * d;
