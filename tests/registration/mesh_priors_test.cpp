@@ -309,3 +309,32 @@ TEST(MeshPriors, OtherVertexIdsResolutionsAndUnits) {
   EXPECT_EQ(in_mm.priors, p.priors);
   std::filesystem::remove_all(dir);
 }
+
+// Priors a person gave, completed by the proposal for the markers they lack; nothing added where
+// the mesh is no standing humanoid or where the given priors are not where the mesh puts them.
+TEST(MeshPriors, CompletedPriorsAddOnlyWhatAgrees) {
+  const TriMesh& m = demo_body().mesh;
+  const PriorProposal p = propose_priors(m, {});
+  const std::map<std::string, int> given{
+      {"CLAV", p.priors.at("CLAV")}, {"LSHO", p.priors.at("LSHO")}, {"RKNE", p.priors.at("RKNE")}};
+  const std::vector<std::string> known{"CLAV", "LSHO", "RKNE", "LWRA", "LANK", "NOTPROPOSED"};
+  const CompletedPriors c = complete_priors(m, {}, given, known);
+  EXPECT_EQ(c.added, (std::vector<std::string>{"LANK", "LWRA"}));
+  EXPECT_EQ(c.priors.at("LWRA"), p.priors.at("LWRA"));
+  EXPECT_EQ(c.priors.at("CLAV"), given.at("CLAV"));
+  EXPECT_NE(c.note.find("2 markers"), std::string::npos) << c.note;
+
+  // Left and right swapped in the given priors: they disagree, nothing is added.
+  std::map<std::string, int> swapped = given;
+  swapped["LSHO"] = p.priors.at("RSHO");
+  swapped["RKNE"] = p.priors.at("LKNE");
+  const CompletedPriors refused = complete_priors(m, {}, swapped, known);
+  EXPECT_TRUE(refused.added.empty());
+  EXPECT_EQ(refused.priors, swapped);
+  EXPECT_NE(refused.note.find("another orientation"), std::string::npos) << refused.note;
+
+  // No standing humanoid: the given priors alone, and the reason.
+  const CompletedPriors none = complete_priors(sphere(30), {}, {{"CLAV", 0}}, known);
+  EXPECT_TRUE(none.added.empty());
+  EXPECT_NE(none.note.find("not a standing humanoid"), std::string::npos) << none.note;
+}

@@ -9,6 +9,7 @@
 #include "base_body.hpp"
 #include "pgm/error.hpp"
 #include "registration/evaluate.hpp"
+#include "registration/mesh_priors.hpp"
 #include "registration/subjects.hpp"
 #include "test_support.hpp"
 
@@ -161,6 +162,16 @@ TEST(Subjects, TruthPriorsAreEveryLandmark) {
   EXPECT_EQ(suite_priors(base(), SuitePriors::Proposed, 7).size(), suite_prior_markers().size());
   EXPECT_EQ(suite_priors(base(), SuitePriors::TruthStarts, 7), truth);
   EXPECT_EQ(suite_priors_from_string("truth-starts"), SuitePriors::TruthStarts);
+  EXPECT_EQ(suite_priors_from_string("rough-atlas"), SuitePriors::RoughAtlas);
+  // Rough places: the mesh's proposals for the other 30 markers, each 10-30 mm off.
+  const auto places = rough_places(base(), 7);
+  const auto proposed = propose_priors(base().mesh, base().body).priors;
+  EXPECT_EQ(places.size(), 30u);
+  for (const auto& [name, v] : places) {
+    const double d = (base().mesh.V.row(v) - base().mesh.V.row(proposed.at(name))).norm();
+    EXPECT_GE(d, 0.010) << name;
+    EXPECT_LE(d, 0.030) << name;
+  }
   EXPECT_THROW(suite_priors_from_string("exact"), pgm::Error);
 }
 
@@ -204,8 +215,9 @@ TEST(BodyFit, PlacesTheMeshsOwnRestPoseFromRoughPriors) {
 
 // Truth and truth-starts give the fit the same exact starts; under truth every marker's true
 // vertex also holds the fit, under truth-starts only the 11 suite markers do. Measured on the
-// development half, frame by frame: 7.0 and 17.2 mm (rough priors: 18.1): exact starts alone do
-// not keep the fit on the answer, though its segments could hold it (the next test).
+// development half, frame by frame: 7.0 and 17.2 mm (rough priors and the mesh's places: 8.5):
+// exact starts alone do not keep the fit on the answer, though its segments could hold it (the
+// next test).
 TEST(BodyFit, ExactStartsAloneDoNotKeepTheFitOnTheAnswer) {
   SKIP_WITHOUT_DATA(kRig);
   const auto shaped_median = [&](SuitePriors priors) {
@@ -231,6 +243,25 @@ TEST(BodyFit, ExactStartsAloneDoNotKeepTheFitOnTheAnswer) {
   } catch (const pgm::Error& e) {
     EXPECT_NE(std::string(e.what()).find("\"NOPE\""), std::string::npos) << e.what();
   }
+}
+
+// The mesh's places for the 30 markers a person does not click hold the fit along the skin.
+// Measured on the development half, frame by frame: 8.5 mm with them, 12.3 mm with each moved
+// 10-30 mm (rough-atlas: a template whose rules miss), 18.1 mm without them.
+TEST(BodyFit, TheMeshsPlacesForEveryMarkerHoldTheFit) {
+  SKIP_WITHOUT_DATA(kRig);
+  const auto shaped_median = [&](SuitePriors priors, bool places) {
+    SuiteOptions o = dev_body_fit();
+    o.priors = priors;
+    o.registration.bodyfit.mesh_priors = places;
+    return median(shaped_errors(run_subject_suite(base(), o)));
+  };
+  const double with = shaped_median(SuitePriors::Rough, true),
+               rough = shaped_median(SuitePriors::RoughAtlas, true),
+               without = shaped_median(SuitePriors::Rough, false);
+  EXPECT_LE(with, 10.0);
+  EXPECT_LE(rough, 14.0);
+  EXPECT_LT(rough, 0.8 * without);
 }
 
 // Can rigid segments with a scale carry a shaped subject's markers to their landmarks at all?
@@ -308,10 +339,10 @@ TEST(BodyFit, PlacesARealTrialNearItsLandmarks) {
   ASSERT_EQ(trials.size(), 1u);
   const RealTrialReport& t = trials[0];
   EXPECT_EQ(t.first.errors_mm.size(), 41u);
-  // Measured: 63% within 50 mm of the landmark in the least-bent frame, median spread 27 mm
-  // over ten frames.
-  EXPECT_GE(summarise(t.chosen.errors_mm).within_50mm, 0.5);
-  EXPECT_LE(median(t.spread_mm), 40.0);
+  // Measured: 85% within 50 mm of the landmark in the least-bent frame, median spread 0 mm over
+  // ten frames (before the mesh's places held every marker: 63% and 27 mm).
+  EXPECT_GE(summarise(t.chosen.errors_mm).within_50mm, 0.75);
+  EXPECT_LE(median(t.spread_mm), 15.0);
   std::size_t trusted = 0, trusted_near = 0, some_confidence = 0;
   for (const CaseErrors* c : {&t.first, &t.chosen})
     for (std::size_t k = 0; k < c->errors_mm.size(); ++k) {
