@@ -362,9 +362,10 @@ class Landmarks {
   }
 
  private:
-  // The arm on side s (+1 left) as rings from where it leaves the trunk (mesh_priors.hpp): the
-  // wrist where the arm is narrowest between forearm and hand, the elbow at a share of the way
-  // there, and each marker the vertex furthest along a direction across the arm there.
+  // The arm on side s (+1 left) as rings from where it leaves the trunk (limb_rings.hpp), above
+  // 40% of the height (a rest pose's hands hang above it): the wrist where the hand starts to
+  // widen, the elbow at a share of the way there, and each marker the vertex furthest along a
+  // direction across the arm there.
   void arm(int s, std::map<std::string, int>& out) const {
     const double H = f_.height, w = 0.006 * H;
     const std::string S = s > 0 ? "L" : "R";
@@ -501,10 +502,9 @@ class Landmarks {
   }
 
   // Shares of the height and of the arm, read off base.obj and the development shapes.
-  static constexpr double kArmCut = 0.105;  // the arm's root: this far from the mid-line
-  static constexpr double kElbowShare = 0.5;
-  static constexpr double kWristBefore = 0.003;  // the joint: this far before the hand widens // of
-                                                 // the way from the root to the wrist
+  static constexpr double kArmCut = 0.105;         // the arm's root: this far from the mid-line
+  static constexpr double kElbowShare = 0.5;       // of the way from the root to the wrist
+  static constexpr double kWristBefore = 0.003;    // the joint: this far before the hand widens
   static constexpr double kFinReach = 0.046;       // past the wrist: the metacarpal heads
   static constexpr double kAnkleLevel = 0.047;     // the malleoli
   static constexpr double kHeelLevel = 0.036;      // the heel marker, level with the toe's
@@ -658,10 +658,11 @@ CompletedPriors complete_priors(const TriMesh& mesh, const std::vector<int>& can
         it != proposal.priors.end() && v >= 0 && v < mesh.num_vertices())
       gaps.push_back((mesh.V.row(v) - mesh.V.row(it->second)).norm());
   std::sort(gaps.begin(), gaps.end());
-  if (!gaps.empty() && gaps[gaps.size() / 2] > 0.05 * proposal.height) {
-    out.note = "priors from the mesh: none (they lie a median " +
-               std::to_string(int(std::round(1000.0 * gaps[gaps.size() / 2]))) +
-               " mm from the given ones: another orientation or another body?)";
+  const double median_gap = gaps.empty() ? 0.0 : gaps[gaps.size() / 2];
+  const std::string gap_mm = std::to_string(int(std::round(1000.0 * median_gap))) + " mm";
+  if (median_gap > 0.05 * proposal.height) {
+    out.note = "priors from the mesh: none (they lie a median " + gap_mm +
+               " from the given ones: another orientation or another body?)";
     return out;
   }
   for (const auto& [name, v] : proposal.priors)
@@ -669,12 +670,10 @@ CompletedPriors complete_priors(const TriMesh& mesh, const std::vector<int>& can
       out.priors[name] = v;
       out.added.push_back(name);
     }
-  out.note =
-      "priors from the mesh: " + std::to_string(out.added.size()) + " markers (" +
-      (gaps.empty() ? std::string("none given to check them against")
-                    : "median " + std::to_string(int(std::round(1000.0 * gaps[gaps.size() / 2]))) +
-                          " mm from the given ones") +
-      ")";
+  out.note = "priors from the mesh: " + std::to_string(out.added.size()) + " markers (" +
+             (gaps.empty() ? "none given to check them against"
+                           : "median " + gap_mm + " from the given ones") +
+             ")";
   return out;
 }
 
