@@ -74,7 +74,7 @@ void add_method_options(CLI::App* cmd, registration::RegistrationRequest& r) {
   cmd->add_option("--scale-range", o.articulated.fit_scale_range,
                   "articulated: search the scale within this fraction of step 1's (0: keep it)")
       ->capture_default_str();
-  cmd->add_flag("--mesh-places,!--no-mesh-places", o.bodyfit.mesh_priors,
+  cmd->add_flag("--mesh-places,!--no-mesh-places", o.bodyfit.mesh_places,
                 "bodyfit: markers the priors do not name start and hold the fit at the places "
                 "`mocapreg priors` proposes for them (on by default)");
 }

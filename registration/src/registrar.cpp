@@ -45,7 +45,7 @@ Registrar::Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet
   // The body fit's places from the mesh, for the markers the priors do not name.
   std::map<std::string, int> places = options_.bodyfit.places;
   const bool may_fit = options_.method == Method::Auto || options_.method == Method::BodyFit;
-  if (places.empty() && options_.bodyfit.mesh_priors && may_fit) {
+  if (places.empty() && options_.bodyfit.mesh_places && may_fit) {
     std::vector<std::string> names;
     for (std::size_t m = 0; m < set_.size(); ++m) names.push_back(set_.marker(int(m)));
     const CompletedPriors completed = complete_priors(mesh, surface_.candidates(), priors, names);

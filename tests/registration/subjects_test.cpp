@@ -253,7 +253,7 @@ TEST(BodyFit, TheMeshsPlacesForEveryMarkerHoldTheFit) {
   const auto shaped_median = [&](SuitePriors priors, bool places) {
     SuiteOptions o = dev_body_fit();
     o.priors = priors;
-    o.registration.bodyfit.mesh_priors = places;
+    o.registration.bodyfit.mesh_places = places;
     return median(shaped_errors(run_subject_suite(base(), o)));
   };
   const double with = shaped_median(SuitePriors::Rough, true),

@@ -41,7 +41,7 @@ struct BodyFitOptions {
   std::vector<std::string> holding_priors;
   // Markers the given priors do not name get places on the template that the mesh proposes
   // (complete_priors in mesh_priors.hpp; Registrar), which start and hold the fit.
-  bool mesh_priors = true;
+  bool mesh_places = true;
   // Given places (marker -> vertex) instead of the mesh's proposals, where not empty.
   std::map<std::string, int> places;
 };

@@ -35,8 +35,8 @@ double since(std::chrono::steady_clock::time_point t0) {
 }
 
 // The registration options of a suite run: under TruthStarts the body fit is held by the 11
-// suite markers alone, as it is from rough priors; under RoughAtlas its places from the mesh are
-// moved 10-30 mm.
+// suite markers alone (every marker is a prior there, so none has a place from the mesh); under
+// RoughAtlas its places from the mesh are moved 10-30 mm.
 RegistrationOptions suite_registration(const BaseBody& base, const SuiteOptions& options,
                                        unsigned seed) {
   RegistrationOptions r = options.registration;
