@@ -123,7 +123,7 @@ int run_batch(const BatchArgs& a) {
     const auto p = propose_priors(mesh, vertices_of_groups(mesh, r.mesh_groups));
     const fs::path file = outdir / ("proposed_priors_" + std::to_string(proposed.size()) + "_" +
                                     fs::path(r.mesh).stem().string() + ".json");
-    write_priors(file, p.priors);
+    write_priors(file, step_priors(p));
     return proposed[key] = file.string();
   };
 

@@ -181,8 +181,12 @@ CLI::App* add_priors_command(CLI::App& app, mocapreg::PriorsArgs& pri) {
       ->capture_default_str();
   c->add_option("--front", pri.front, "the way the body faces: auto (detected), +Z, -Y, ...")
       ->capture_default_str();
-  c->add_option("-o,--output", pri.output, "PRIORS.json to write")->required();
-  c->add_option("--report", pri.report, "an HTML page of the proposed priors on the mesh");
+  c->add_option("-o,--output", pri.output,
+                "PRIORS.json to write: the paper's 11 step-1 markers, as `register` without "
+                "--priors takes them (the body fit proposes the others' places itself)")
+      ->required();
+  c->add_flag("--all", pri.all, "write all 41 proposals to PRIORS.json (each then a prior)");
+  c->add_option("--report", pri.report, "an HTML page of all 41 proposals on the mesh");
   return c;
 }
 

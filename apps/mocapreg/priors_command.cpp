@@ -24,7 +24,8 @@ int run_priors(const PriorsArgs& a) {
   } catch (const pgm::Error& e) {
     throw pgm::Error(a.mesh + ": " + e.what());
   }
-  write_priors(a.output, p.priors);
+  const std::map<std::string, int> written = a.all ? p.priors : step_priors(p);
+  write_priors(a.output, written);
   const std::string axes = "up " + p.up.name() + (p.up_detected ? " (detected)" : " (given)") +
                            ", front " + p.front.name() +
                            (p.front_detected ? " (detected)" : " (given)");
@@ -36,8 +37,9 @@ int run_priors(const PriorsArgs& a) {
     for (const auto& [name, vertex] : p.priors) report.markers.push_back({name, vertex, -1, 1});
     write_report(a.report, mesh, report);
   }
-  std::cerr << "mocapreg: " << p.priors.size() << " priors on " << a.mesh << ", " << axes
-            << ", height " << p.height << " m\nmocapreg: wrote " << a.output << "\n";
+  std::cerr << "mocapreg: " << p.priors.size() << " proposals on " << a.mesh << ", " << axes
+            << ", height " << p.height << " m\nmocapreg: wrote " << written.size() << " priors to "
+            << a.output << "\n";
   return 0;
 }
 

@@ -13,6 +13,7 @@ struct PriorsArgs {
   std::vector<std::string> mesh_groups;
   registration::MeshReadOptions mesh_options;
   std::string up = "auto", front = "auto";
+  bool all = false;  // write all 41 proposals, not only the paper's 11
 };
 
 int run_priors(const PriorsArgs& args);

@@ -86,12 +86,14 @@ expect_error motion "${reg[@]}" --skeleton "$case/skeleton.asf"
 # Priors proposed from the mesh: a file register reads, and register without --priors.
 "$bin" priors --mesh "$case/body.obj" -o "$work/proposed.json" 2> "$work/log" || { cat "$work/log"; fail "priors"; }
 grep -q "up +Y (detected), front +Z (detected)" "$work/log" || fail "priors does not say which axes it chose"
-for m in CLAV STRN C7 T10 LFWT RFWT LBWT RBWT LSHO RSHO LFHD LKNE RKNE; do
+for m in CLAV STRN C7 T10 LFWT RFWT LSHO RSHO LFHD LKNE RKNE; do
   grep -q "\"$m\"" "$work/proposed.json" || fail "no proposed prior for $m"
 done
+"$bin" priors --mesh "$case/body.obj" --all -o "$work/all.json" 2> /dev/null || fail "priors --all"
+[ "$(grep -c '"[A-Z0-9]*": [0-9]' "$work/all.json")" = 41 ] || fail "priors --all does not write 41: $(cat "$work/all.json")"
 "$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" --priors "$work/proposed.json" -q -o "$work/p.json" || fail "register with proposed priors"
 "$bin" register --mesh "$case/body.obj" --markers "$case/trial.c3d" -o "$work/np.json" 2> "$work/log" || { cat "$work/log"; fail "register without --priors"; }
-grep -q "no --priors: proposed" "$work/log" || fail "register does not say it proposed the priors"
+grep -q "no --priors: the paper.s 11 proposed" "$work/log" || fail "register does not say it proposed the priors"
 cmp -s <(grep '"vertex"' "$work/p.json") <(grep '"vertex"' "$work/np.json") || fail "register without --priors differs from the priors file"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n' > "$work/tetra.obj"
 expect_error "tetra.obj: mesh priors: not a standing humanoid" priors --mesh "$work/tetra.obj" -o "$work/keep.json"

@@ -46,6 +46,12 @@ struct PriorProposal {
 PriorProposal propose_priors(const TriMesh& mesh, const std::vector<int>& candidates,
                              const PriorProposalOptions& options = {});
 
+// The paper's step-1 markers, CLAV STRN C7 T10 LFWT RFWT LSHO RSHO LFHD LKNE RKNE: what a
+// registration without a priors file takes from the proposal as priors (step_priors); the
+// proposals for the other markers become the body fit's places (complete_priors).
+const std::vector<std::string>& paper_prior_markers();
+std::map<std::string, int> step_priors(const PriorProposal& proposal);
+
 // Priors a person gave, completed by the mesh's proposal for the markers they do not name (of
 // those `known` lists): a marker's template place, even 1-3 cm off, tells the body fit what the
 // markers alone cannot, where along a limb's skin it sits (README). Nothing is added where the

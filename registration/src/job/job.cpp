@@ -92,10 +92,10 @@ TrialRegistration register_trial(const RegistrationRequest& r) {
   // Without a priors file, the priors the mesh itself suggests (mesh_priors.hpp).
   std::map<std::string, int> priors;
   if (r.priors.empty()) {
-    priors = naming(r.mesh, [&] { return propose_priors(out.mesh, candidates).priors; });
+    priors = naming(r.mesh, [&] { return step_priors(propose_priors(out.mesh, candidates)); });
     if (r.options.progress)
-      r.options.progress("no --priors: proposed " + std::to_string(priors.size()) +
-                         " from the mesh (mocapreg priors)");
+      r.options.progress("no --priors: the paper's " + std::to_string(priors.size()) +
+                         " proposed from the mesh (mocapreg priors)");
   } else {
     priors = read_priors(r.priors);
   }

@@ -640,6 +640,18 @@ PriorProposal propose_priors(const TriMesh& mesh, const std::vector<int>& candid
   return out;
 }
 
+const std::vector<std::string>& paper_prior_markers() {
+  static const std::vector<std::string> names{"CLAV", "STRN", "C7",   "T10",  "LFWT", "RFWT",
+                                              "LSHO", "RSHO", "LFHD", "LKNE", "RKNE"};
+  return names;
+}
+
+std::map<std::string, int> step_priors(const PriorProposal& proposal) {
+  std::map<std::string, int> out;
+  for (const std::string& name : paper_prior_markers()) out[name] = proposal.priors.at(name);
+  return out;
+}
+
 CompletedPriors complete_priors(const TriMesh& mesh, const std::vector<int>& candidates,
                                 const std::map<std::string, int>& given,
                                 const std::vector<std::string>& known) {

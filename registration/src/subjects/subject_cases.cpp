@@ -187,9 +187,7 @@ SubjectFrame place_markers(const Eigen::MatrixX3d& V, const TriMesh& topology,
 }
 
 const std::vector<std::string>& suite_prior_markers() {
-  static const std::vector<std::string> names{"CLAV", "STRN", "C7",   "T10",  "LFWT", "RFWT",
-                                              "LSHO", "RSHO", "LFHD", "LKNE", "RKNE"};
-  return names;
+  return paper_prior_markers();
 }
 
 namespace {
@@ -224,10 +222,7 @@ std::map<std::string, int> suite_priors(const BaseBody& base, SuitePriors source
     case SuitePriors::TruthStarts:
       return base.landmark_vertices();
     case SuitePriors::Proposed: {
-      const auto proposed = propose_priors(base.mesh, base.body).priors;
-      std::map<std::string, int> out;
-      for (const std::string& name : suite_prior_markers()) out[name] = proposed.at(name);
-      return out;
+      return step_priors(propose_priors(base.mesh, base.body));
     }
     case SuitePriors::Rough:
     case SuitePriors::RoughAtlas:
