@@ -49,7 +49,7 @@ Registrar::Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet
     std::vector<std::string> names;
     for (std::size_t m = 0; m < set_.size(); ++m) names.push_back(set_.marker(int(m)));
     const CompletedPriors completed = complete_priors(mesh, surface_.candidates(), priors, names);
-    for (const std::string& name : completed.added) places[name] = completed.priors.at(name);
+    places = completed.added;
     if (options_.progress) options_.progress(completed.note);
   }
   for (const auto& [m, v] : first_step_priors(places, set_, surface_, 0))

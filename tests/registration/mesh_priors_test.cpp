@@ -319,9 +319,11 @@ TEST(MeshPriors, CompletedPriorsAddOnlyWhatAgrees) {
       {"CLAV", p.priors.at("CLAV")}, {"LSHO", p.priors.at("LSHO")}, {"RKNE", p.priors.at("RKNE")}};
   const std::vector<std::string> known{"CLAV", "LSHO", "RKNE", "LWRA", "LANK", "NOTPROPOSED"};
   const CompletedPriors c = complete_priors(m, {}, given, known);
-  EXPECT_EQ(c.added, (std::vector<std::string>{"LANK", "LWRA"}));
-  EXPECT_EQ(c.priors.at("LWRA"), p.priors.at("LWRA"));
-  EXPECT_EQ(c.priors.at("CLAV"), given.at("CLAV"));
+  EXPECT_EQ(c.added, (std::map<std::string, int>{{"LANK", p.priors.at("LANK")},
+                                                 {"LWRA", p.priors.at("LWRA")}}));
+  EXPECT_FALSE(c.added.count("CLAV"));  // a given prior stays the given one
+  // From the proposal already made: the same.
+  EXPECT_EQ(complete_priors_from(m, p, given, known).added, c.added);
   EXPECT_NE(c.note.find("2 markers"), std::string::npos) << c.note;
 
   // Left and right swapped in the given priors: they disagree, nothing is added.
@@ -330,7 +332,6 @@ TEST(MeshPriors, CompletedPriorsAddOnlyWhatAgrees) {
   swapped["RKNE"] = p.priors.at("LKNE");
   const CompletedPriors refused = complete_priors(m, {}, swapped, known);
   EXPECT_TRUE(refused.added.empty());
-  EXPECT_EQ(refused.priors, swapped);
   EXPECT_NE(refused.note.find("another orientation"), std::string::npos) << refused.note;
 
   // No standing humanoid: the given priors alone, and the reason.

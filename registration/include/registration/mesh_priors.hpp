@@ -59,12 +59,15 @@ std::map<std::string, int> step_priors(const PriorProposal& proposal);
 // priors (their median distance above 5% of the height: another orientation, another body);
 // `note` says which.
 struct CompletedPriors {
-  std::map<std::string, int> priors;
-  std::vector<std::string> added;  // the markers the proposal gave
-  std::string note;                // one line: what was added, or why nothing was
+  std::map<std::string, int> added;  // marker -> vertex, for the markers `given` lacks
+  std::string note;                  // one line: what was added, or why nothing was
 };
 CompletedPriors complete_priors(const TriMesh& mesh, const std::vector<int>& candidates,
                                 const std::map<std::string, int>& given,
                                 const std::vector<std::string>& known);
+// The same from a proposal already made on `mesh`.
+CompletedPriors complete_priors_from(const TriMesh& mesh, const PriorProposal& proposal,
+                                     const std::map<std::string, int>& given,
+                                     const std::vector<std::string>& known);
 
 }  // namespace registration

@@ -90,18 +90,29 @@ TrialRegistration register_trial(const RegistrationRequest& r) {
   const std::vector<std::size_t> frames = chosen_frames(r, trial, set);
   const std::vector<std::optional<BoneRotations>> bones = frame_bones(r, frames);
   // Without a priors file, the priors the mesh itself suggests (mesh_priors.hpp).
+  // Its proposals for the other markers are the body fit's places, from the same proposal (the
+  // Registrar would propose them again).
   std::map<std::string, int> priors;
+  RegistrationOptions options = r.options;
   if (r.priors.empty()) {
-    priors = naming(r.mesh, [&] { return step_priors(propose_priors(out.mesh, candidates)); });
+    const PriorProposal proposal =
+        naming(r.mesh, [&] { return propose_priors(out.mesh, candidates); });
+    priors = step_priors(proposal);
+    if (options.bodyfit.mesh_places && options.bodyfit.places.empty()) {
+      std::vector<std::string> names;
+      for (std::size_t m = 0; m < set.size(); ++m) names.push_back(set.marker(int(m)));
+      options.bodyfit.places = complete_priors_from(out.mesh, proposal, priors, names).added;
+    }
     if (r.options.progress)
       r.options.progress("no --priors: the paper's " + std::to_string(priors.size()) +
-                         " proposed from the mesh (mocapreg priors)");
+                         " proposed from the mesh (mocapreg priors), and " +
+                         std::to_string(options.bodyfit.places.size()) + " places");
   } else {
     priors = read_priors(r.priors);
   }
   const std::string priors_source = r.priors.empty() ? r.mesh + " (proposed priors)" : r.priors;
-  const Registrar registrar = naming(
-      priors_source, [&] { return Registrar(out.mesh, candidates, set, priors, r.options); });
+  const Registrar registrar =
+      naming(priors_source, [&] { return Registrar(out.mesh, candidates, set, priors, options); });
   std::vector<Registration> results;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < frames.size(); ++i) {

@@ -655,15 +655,18 @@ std::map<std::string, int> step_priors(const PriorProposal& proposal) {
 CompletedPriors complete_priors(const TriMesh& mesh, const std::vector<int>& candidates,
                                 const std::map<std::string, int>& given,
                                 const std::vector<std::string>& known) {
-  CompletedPriors out;
-  out.priors = given;
   PriorProposal proposal;
   try {
     proposal = propose_priors(mesh, candidates);
   } catch (const pgm::Error& e) {
-    out.note = std::string("priors from the mesh: none (") + e.what() + ")";
-    return out;
+    return {{}, std::string("priors from the mesh: none (") + e.what() + ")"};
   }
+  return complete_priors_from(mesh, proposal, given, known);
+}
+
+CompletedPriors complete_priors_from(const TriMesh& mesh, const PriorProposal& proposal,
+                                     const std::map<std::string, int>& given,
+                                     const std::vector<std::string>& known) {
   std::vector<double> gaps;
   for (const auto& [name, v] : given)
     if (const auto it = proposal.priors.find(name);
@@ -672,16 +675,14 @@ CompletedPriors complete_priors(const TriMesh& mesh, const std::vector<int>& can
   std::sort(gaps.begin(), gaps.end());
   const double median_gap = gaps.empty() ? 0.0 : gaps[gaps.size() / 2];
   const std::string gap_mm = std::to_string(int(std::round(1000.0 * median_gap))) + " mm";
-  if (median_gap > 0.05 * proposal.height) {
-    out.note = "priors from the mesh: none (they lie a median " + gap_mm +
-               " from the given ones: another orientation or another body?)";
-    return out;
-  }
+  if (median_gap > 0.05 * proposal.height)
+    return {{},
+            "priors from the mesh: none (they lie a median " + gap_mm +
+                " from the given ones: another orientation or another body?)"};
+  CompletedPriors out;
   for (const auto& [name, v] : proposal.priors)
-    if (!given.count(name) && std::find(known.begin(), known.end(), name) != known.end()) {
-      out.priors[name] = v;
-      out.added.push_back(name);
-    }
+    if (!given.count(name) && std::find(known.begin(), known.end(), name) != known.end())
+      out.added[name] = v;
   out.note = "priors from the mesh: " + std::to_string(out.added.size()) + " markers (" +
              (gaps.empty() ? "none given to check them against"
                            : "median " + gap_mm + " from the given ones") +
