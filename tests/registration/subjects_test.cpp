@@ -5,10 +5,13 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <filesystem>
 
 #include "base_body.hpp"
 #include "pgm/error.hpp"
 #include "registration/evaluate.hpp"
+#include "registration/markers.hpp"
+#include "registration/mesh.hpp"
 #include "registration/mesh_priors.hpp"
 #include "registration/subjects.hpp"
 #include "test_support.hpp"
@@ -90,6 +93,43 @@ TEST(Subjects, LandmarksSitWhereTheMarkerGuideSays) {
   EXPECT_GT(at("LSHO").y(), at("LELB").y());
   EXPECT_GT(at("LELB").y(), at("LWRB").y());
   EXPECT_GT(at("LWRA").z(), at("LWRB").z());
+}
+
+// The landmarks are where CMU's subjects wore the markers: on parts that do not bend, the
+// distances between landmarks (11 mm off the skin, as markers sit) match the shared trials'
+// median distances between the same markers in frame 0. Before the head band, waist, sternum
+// and T10 rules were re-read off these trials, the front head markers were 62 mm apart where
+// the trials' are 160 mm, and the back ones 200 mm below C7 where the trials' are 140 mm.
+TEST(Subjects, LandmarksMatchTheRealTrialsMarkerGeometry) {
+  SKIP_WITHOUT_DATA(kRig);
+  SKIP_WITHOUT_DATA("mocap/07_01.c3d");
+  std::vector<MarkerFrame> frames;
+  for (const auto& e : std::filesystem::directory_iterator(test_support::data_file("mocap")))
+    if (e.path().extension() == ".c3d") frames.push_back(read_c3d(e.path()).frame(0));
+  const Eigen::MatrixX3d N = vertex_normals(base().body_faces);
+  const auto marker_at = [&](const std::string& m) -> Eigen::Vector3d {
+    const int v = base().landmark_vertices().at(m);
+    return base().mesh.V.row(v).transpose() + 0.011 * N.row(v).transpose();
+  };
+  const std::vector<std::pair<const char*, const char*>> rigid = {
+      {"LFHD", "RFHD"}, {"LBHD", "RBHD"}, {"LFHD", "LBHD"}, {"RFHD", "RBHD"}, {"LFHD", "RBHD"},
+      {"C7", "LBHD"},   {"C7", "LFHD"},   {"C7", "CLAV"},   {"CLAV", "STRN"}, {"C7", "T10"},
+      {"LFWT", "RFWT"}, {"LBWT", "RBWT"}, {"LFWT", "LBWT"}, {"RFWT", "RBWT"}};
+  for (const auto& [a, b] : rigid) {
+    std::vector<double> real;
+    for (const MarkerFrame& f : frames) {
+      const int i = f.find(a), j = f.find(b);
+      if (i >= 0 && j >= 0 && f.valid[std::size_t(i)] && f.valid[std::size_t(j)])
+        real.push_back((f.positions.col(i) - f.positions.col(j)).norm());
+    }
+    ASSERT_GE(real.size(), 4u) << a << "-" << b;
+    // The trials' subjects are 0.99-1.11 times base.obj's height (heel to head band), and their
+    // distances spread by about 10% round the median: 15% is the room that leaves.
+    const double landmark = (marker_at(a) - marker_at(b)).norm();
+    EXPECT_NEAR(landmark / median(real), 1.0, 0.15)
+        << a << "-" << b << ": landmarks " << 1000 * landmark << " mm, trials "
+        << 1000 * median(real) << " mm";
+  }
 }
 
 TEST(Subjects, ShapesAndPosesMoveTheBodyAsAsked) {
@@ -246,8 +286,9 @@ TEST(BodyFit, ExactStartsAloneDoNotKeepTheFitOnTheAnswer) {
 }
 
 // The mesh's places for the 30 markers a person does not click hold the fit along the skin.
-// Measured on the development half, frame by frame: 8.5 mm with them, 12.3 mm with each moved
-// 10-30 mm (rough-atlas: a template whose rules miss), 18.1 mm without them.
+// Measured on the development half, frame by frame: 11.6 mm with them, 14.4 mm with each moved
+// 10-30 mm (rough-atlas: a template whose rules miss), 21.8 mm without them (with the landmarks
+// before the head band, thigh and shin rules were re-read off CMU's trials: 8.5, 12.3, 18.1).
 TEST(BodyFit, TheMeshsPlacesForEveryMarkerHoldTheFit) {
   SKIP_WITHOUT_DATA(kRig);
   const auto shaped_median = [&](SuitePriors priors, bool places) {
@@ -259,8 +300,8 @@ TEST(BodyFit, TheMeshsPlacesForEveryMarkerHoldTheFit) {
   const double with = shaped_median(SuitePriors::Rough, true),
                rough = shaped_median(SuitePriors::RoughAtlas, true),
                without = shaped_median(SuitePriors::Rough, false);
-  EXPECT_LE(with, 10.0);
-  EXPECT_LE(rough, 14.0);
+  EXPECT_LE(with, 12.5);
+  EXPECT_LE(rough, 15.5);
   EXPECT_LT(rough, 0.8 * without);
 }
 
@@ -339,9 +380,10 @@ TEST(BodyFit, PlacesARealTrialNearItsLandmarks) {
   ASSERT_EQ(trials.size(), 1u);
   const RealTrialReport& t = trials[0];
   EXPECT_EQ(t.first.errors_mm.size(), 41u);
-  // Measured: 85% within 50 mm of the landmark in the least-bent frame, median spread 0 mm over
-  // ten frames (before the mesh's places held every marker: 63% and 27 mm).
-  EXPECT_GE(summarise(t.chosen.errors_mm).within_50mm, 0.75);
+  // Measured: 98% within 50 mm of the landmark in the least-bent frame, median spread 0 mm over
+  // ten frames (before the landmarks were re-read off CMU's trials: 85%; before the mesh's places
+  // held every marker: 63% and 27 mm).
+  EXPECT_GE(summarise(t.chosen.errors_mm).within_50mm, 0.9);
   EXPECT_LE(median(t.spread_mm), 15.0);
   std::size_t trusted = 0, trusted_near = 0, some_confidence = 0;
   for (const CaseErrors* c : {&t.first, &t.chosen})

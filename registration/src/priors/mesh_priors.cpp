@@ -13,6 +13,7 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <numbers>
 
 #include "limb_rings.hpp"
 #include "pgm/error.hpp"
@@ -317,20 +318,26 @@ class Landmarks {
   std::map<std::string, int> find() const {
     const double H = f_.height;
     std::map<std::string, int> out;
-    // Head band at 95.5% of the height: the front markers over the temples, the back ones level.
+    // Head band (landmarks.cpp): the front markers over the temples, 70 degrees round from the
+    // front at 95% of the height, the back ones 130 degrees round and lower, at 91%.
     for (int s : {1, -1})
       for (int front : {1, -1}) {
-        const Vec dir = 0.5 * s * f_.left + 0.87 * front * f_.front;
+        const double a = (front > 0 ? 70.0 : 130.0) * std::numbers::pi / 180.0;
+        const double band = (front > 0 ? 0.95 : 0.91) * H;
+        const Vec dir = std::sin(a) * s * f_.left + std::cos(a) * f_.front;
         out[std::string(s > 0 ? "L" : "R") + (front > 0 ? "FHD" : "BHD")] = best(
-            [&](const Vec& p) { return p.dot(dir) - std::pow(y(p) - 0.955 * H, 2) / kOffLine; },
+            [&](const Vec& p) {
+              return y(p) < 0.85 * H ? -std::numeric_limits<double>::infinity()
+                                     : p.dot(dir) - std::pow(y(p) - band, 2) / kOffLine;
+            },
             "the head band");
       }
     const double clavicle = (neck_ - 0.067) * H, neck01 = (neck_ - 0.0245) * H;
     const int clav = at(0.0, clavicle + 0.01 * H, f_.front, "CLAV (jugular notch)");
     out["CLAV"] = clav;
-    out["STRN"] = at(0.0, y(body_.at(clav)) - 0.105 * H, f_.front, "STRN (xiphoid process)");
+    out["STRN"] = at(0.0, y(body_.at(clav)) - 0.09 * H, f_.front, "STRN (xiphoid process)");
     out["C7"] = at(0.0, neck01, -f_.front, "C7 (base of the neck at the back)");
-    out["T10"] = at(0.0, 0.70 * H, -f_.front, "T10 (mid back)");
+    out["T10"] = at(0.0, 0.715 * H, -f_.front, "T10 (mid back)");
     out["RBAC"] = at(-0.055 * H, 0.775 * H, -f_.front, "RBAC (right scapula)");
     const double hip = hip_ * H, hip_x = 0.0628 * H;
     const double shoulder_level = (neck_ - 0.07) * H, shoulder_x = 0.1016 * H;
@@ -338,7 +345,7 @@ class Landmarks {
     for (int s : {1, -1}) {
       const std::string S = s > 0 ? "L" : "R";
       const Vec lateral = s * f_.left;
-      out[S + "FWT"] = at(s * 1.05 * hip_x, hip + 0.054 * H, f_.front, S + "FWT (ASIS)");
+      out[S + "FWT"] = at(s * 1.2 * hip_x, hip + 0.054 * H, f_.front, S + "FWT (ASIS)");
       out[S + "BWT"] = at(s * 0.027 * H, hip + 0.06 * H, -f_.front, S + "BWT (PSIS)");
       // Acromion: the top of the shoulder, above the humeral head.
       const double x0 = s * shoulder_x - s * 0.01, z0 = depth_centre(shoulder_level, x0);
@@ -441,8 +448,10 @@ class Landmarks {
     const auto own_leg = [&](const Vec& p, double leg_x) {
       return (x(p) - leg_x) * s > -0.08 * H && std::abs(x(p) - leg_x) <= 0.08 * H;
     };
-    const auto extreme_at = [&](double level, const Vec& dir, const std::string& what) {
-      const double leg_x = slices_.leg(level / H, s);
+    // The leg is told from the other by its slice at `leg_level` (the crotch may be near `level`).
+    const auto extreme_at = [&](double level, const Vec& dir, const std::string& what,
+                                double leg_level = -1.0) {
+      const double leg_x = slices_.leg((leg_level < 0.0 ? level : leg_level) / H, s);
       return best(
           [&](const Vec& p) {
             if (!own_leg(p, leg_x)) return -std::numeric_limits<double>::infinity();
@@ -451,9 +460,12 @@ class Landmarks {
           what);
     };
     out[S + "ANK"] = extreme_at(ankle, lateral, S + "ANK (lateral malleolus)");
+    // The shin on the front of the shank's lateral side, the right thigh well above the left.
+    const Vec anterolateral = std::sqrt(0.5) * (f_.front + lateral);
     out[S + "SHN"] =
-        extreme_at(knee + (s > 0 ? 0.5 : 0.35) * (ankle - knee), f_.front, S + "SHN (shin)");
-    out[S + "THI"] = extreme_at(hip + 0.55 * (knee - hip), lateral, S + "THI (lateral thigh)");
+        extreme_at(knee + (s > 0 ? 0.5 : 0.35) * (ankle - knee), anterolateral, S + "SHN (shin)");
+    out[S + "THI"] = extreme_at(hip + (s > 0 ? 0.6 : 0.325) * (knee - hip), lateral,
+                                S + "THI (lateral thigh)", hip + 0.6 * (knee - hip));
     out[S + "HEE"] = best(
         [&](const Vec& p) {
           if (!own_leg(p, ankle_x)) return -std::numeric_limits<double>::infinity();

@@ -1,8 +1,12 @@
 // The CMU 41 markers' landmark vertices on MakeHuman's base.obj (Y up, +Z front, the subject's
 // left at +X), after CMU's marker guide: each rule picks the body vertex furthest along a
 // direction within a small region set by MakeHuman's joints (bone heads) or by the body height.
+// Where the guide is vague (head band, waist width, thigh and shin, sternum and T10 levels), the
+// rules follow the shared CMU trials: the distances between their markers in frame 0 (checked in
+// subjects_test.cpp), never what a registration answered.
 
 #include <cmath>
+#include <numbers>
 
 #include "pgm/error.hpp"
 #include "registration/subjects.hpp"
@@ -118,15 +122,21 @@ void add_side(const LandmarkFinder& f, char side, std::vector<Landmark>& out) {
   const Vec thumb = f.tail("finger1-3" + bone_side), little = f.head("finger5-1" + bone_side);
   const Vec knuckle3 = f.head("finger3-1" + bone_side);
 
-  // Head band: the front markers at the temples, the back ones level with them.
-  const double band = f.level(0.955);
-  const auto around_head = [&](const Vec& dir, const char* what) {
-    return f.best([&](const Vec& p) { return p.dot(dir) - std::pow(p.y() - band, 2) / kOffLine; },
-                  what);
+  // Head band, as the shared CMU trials' head markers lie (their median distances, fitted to 7 mm
+  // rms): the front markers over the temples, 70 degrees round from the front at 95% of the
+  // height, the back ones 130 degrees round and lower, at 91%, where the band sits on the occiput.
+  const auto on_band = [&](double degrees, double fraction, const char* what) {
+    const double a = degrees * std::numbers::pi / 180.0, band = f.level(fraction);
+    const Vec dir(s * std::sin(a), 0.0, std::cos(a));
+    return f.best(
+        [&](const Vec& p) {
+          return p.y() < f.level(0.85) ? -INFINITY
+                                       : p.dot(dir) - std::pow(p.y() - band, 2) / kOffLine;
+        },
+        what);
   };
-  add("FHD", around_head(Vec(s * 0.5, 0, 0.87), "FHD"), "front of the head band, over the temple");
-  add("BHD", around_head(Vec(s * 0.5, 0, -0.87), "BHD"),
-      "back of the head band, level with the front markers");
+  add("FHD", on_band(70.0, 0.95, "FHD"), "front of the head band, over the temple");
+  add("BHD", on_band(130.0, 0.91, "BHD"), "back of the head band, low on the back of the head");
   // Acromion: the top of the shoulder, above the humeral head.
   add("SHO",
       f.extreme(
@@ -151,15 +161,21 @@ void add_side(const LandmarkFinder& f, char side, std::vector<Landmark>& out) {
   if (dorsal.x() * s < 0.0) dorsal = -dorsal;  // at rest the backs of the hands face outwards
   add("FIN", f.on_limb(wrist, knuckle3, 0.8, dorsal, "FIN", 0.05),
       "back of the hand near the 2nd-3rd metacarpal heads");
-  // Pelvis: ASIS about 9 cm above the hip joint centre, PSIS a little higher, near the midline.
-  add("FWT", f.at(1.05 * hip.x(), hip.y() + 0.054 * H, kFront, "FWT"),
+  // Pelvis: ASIS about 9 cm above the hip joint centre and 20% further out (the trials' front
+  // waist markers are 26 cm apart), PSIS a little higher, near the midline.
+  add("FWT", f.at(1.2 * hip.x(), hip.y() + 0.054 * H, kFront, "FWT"),
       "front waist over the anterior superior iliac spine");
   add("BWT", f.at(s * 0.027 * H, hip.y() + 0.06 * H, kBack, "BWT"),
       "back waist over the posterior superior iliac spine");
-  add("THI", f.on_limb(hip, knee, 0.55, lateral, "THI"), "lateral thigh, 55% from hip to knee");
+  // Thigh and shin as the shared CMU trials place them (their markers against the knee, ankle
+  // and waist markers): the right thigh marker well above the left one, the shin markers on the
+  // front of the shank's lateral side rather than on the tibia's crest.
+  add("THI", f.on_limb(hip, knee, side == 'L' ? 0.6 : 0.325, lateral, "THI"),
+      "lateral thigh, 60% (right: 33%) from hip to knee");
   add("KNE", f.on_limb(hip, knee, 1.0, lateral, "KNE"), "lateral femoral epicondyle");
-  add("SHN", f.on_limb(knee, ankle, side == 'L' ? 0.5 : 0.35, kFront, "SHN"),
-      "front of the shin over the tibia, half-way (right: 35%) from knee to ankle");
+  const Vec anterolateral = std::sqrt(0.5) * (kFront + lateral);
+  add("SHN", f.on_limb(knee, ankle, side == 'L' ? 0.5 : 0.35, anterolateral, "SHN"),
+      "front of the shank's lateral side, half-way (right: 35%) from knee to ankle");
   add("ANK", f.on_limb(knee, ankle, 1.0, lateral, "ANK", 0.08), "lateral malleolus");
   const Vec toe2 = joint("toe2-1"), toe5 = joint("toe5-1");
   const double toe_level = f.level(0.035);
@@ -202,12 +218,13 @@ std::vector<Landmark> cmu41_landmarks(const Eigen::MatrixX3d& V, const std::vect
   const Vec clavicle = f.head("clavicle.L"), neck = f.head("neck01");
   const int clav = f.at(0.0, clavicle.y() + 0.01 * H, kFront, "CLAV");
   out.push_back({"CLAV", clav, "jugular notch, where the clavicles meet the sternum"});
-  out.push_back({"STRN", f.at(0.0, V(clav, 1) - 0.105 * H, kFront, "STRN"),
+  // The xiphoid and T10 at about one level, as in the trials (their distances to CLAV and C7).
+  out.push_back({"STRN", f.at(0.0, V(clav, 1) - 0.09 * H, kFront, "STRN"),
                  "xiphoid process, the lower end of the sternum"});
   out.push_back({"C7", f.at(0.0, neck.y(), kBack, "C7"),
                  "spinous process of C7, the base of the neck at the back"});
   out.push_back(
-      {"T10", f.at(0.0, f.level(0.70), kBack, "T10"), "spinous process of T10, mid back"});
+      {"T10", f.at(0.0, f.level(0.715), kBack, "T10"), "spinous process of T10, mid back"});
   out.push_back({"RBAC", f.at(-0.055 * H, f.level(0.775), kBack, "RBAC"),
                  "on the right scapula (no left twin)"});
   add_side(f, 'L', out);
