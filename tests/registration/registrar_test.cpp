@@ -211,6 +211,9 @@ TEST(Registrar, RejectsBadPriorsAndFrames) {
   RegistrationOptions bad;
   bad.paper.delta_frac = 0.0;
   EXPECT_THROW(Registrar(b.mesh, cand, set, priors, bad), pgm::Error);
+  RegistrationOptions pull;
+  pull.bodyfit.start_pull = 1.5;
+  EXPECT_THROW(Registrar(b.mesh, cand, set, priors, pull), pgm::Error);
   try {
     Registrar(b.mesh, cand, set, with("NOPE", 1));
   } catch (const pgm::Error& e) {

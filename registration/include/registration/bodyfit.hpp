@@ -36,6 +36,10 @@ struct BodyFitOptions {
   double marker_offset = 0.011;   // metres: the fitted offset starts here, pulled weakly to it
   double fit_sigma_frac = 0.008;  // eq. 1 around the fitted points, fraction of the height
   double fit_delta_frac = 0.01;   // eq. 2 within segments, fraction of the height
+  // The final answer of a marker that held the fit (a prior, a place) is sought round the fit's
+  // point moved this share of the way to where the fit started it (0: round the fit alone;
+  // chosen on the development half: 0.2, where rough places lose nothing and near ones gain).
+  double start_pull = 0.2;
   // The prior markers whose answers hold the body from sliding along the skin (marker names;
   // empty: every prior). The others still start the fit.
   std::vector<std::string> holding_priors;
@@ -46,7 +50,8 @@ struct BodyFitOptions {
   std::map<std::string, int> places;
 };
 
-// Throws pgm::Error for a marker offset outside 0-0.05 m or a fraction that is not positive.
+// Throws pgm::Error for a marker offset outside 0-0.05 m, a fraction that is not positive or a
+// start pull outside 0-1.
 // (A holding prior the marker set does not have is refused by register_bodyfit.)
 void validate(const BodyFitOptions& options);
 

@@ -137,6 +137,8 @@ void validate(const BodyFitOptions& options) {
     throw pgm::Error("body fit: the marker offset must be 0-0.05 m");
   if (!positive(options.fit_sigma_frac) || !positive(options.fit_delta_frac))
     throw pgm::Error("body fit: sigma and delta fractions must be positive and finite");
+  if (!(options.start_pull >= 0.0 && options.start_pull <= 1.0))
+    throw pgm::Error("body fit: the start pull must be 0-1");
 }
 
 Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& set,
@@ -175,8 +177,15 @@ Registration register_bodyfit(const CandidateSurface& surface, const MarkerSet& 
                         stiff = detail::fit_body(p.in, stiffer);
   const std::size_t n = p.in.z.size();
   std::vector<Vec> centre(n);
-  for (std::size_t k = 0; k < n; ++k) centre[k] = 0.5 * (fit.y[k] + stiff.y[k]);
   const Eigen::MatrixX3d Q = surface.positions() + fit.offset * surface.normals();
+  // A marker the fit was held at (a prior's answer, a place) is sought round a point moved from
+  // the fit towards that start: the product of the fit's Gaussian and a wider one at the start,
+  // which decides between neighbouring vertices the fit finds about as near.
+  for (std::size_t k = 0; k < n; ++k) {
+    centre[k] = 0.5 * (fit.y[k] + stiff.y[k]);
+    if (p.in.trusted_start[k] && p.in.start[k] >= 0)
+      centre[k] += options.start_pull * (Q.row(p.in.start[k]).transpose() - centre[k]);
+  }
   const double height = surface.height();
   const detail::MapSolution map =
       solve_around(surface, Q, set, p, centre, options.fit_sigma_frac * height,
