@@ -28,7 +28,7 @@ using Vec = Eigen::Vector3d;
 struct ConfidenceScales {
   double residual, joint_gap, moved, instability, depth;
 };
-constexpr ConfidenceScales kConfidence{0.003, 0.006, 0.01, 0.04, 8.0};
+constexpr ConfidenceScales kConfidence{0.005, 0.006, 0.005, 0.08, 8.0};
 
 // The frame's markers as the fit's slots (in the paper's order), each segment's members, and
 // each segment's joints with its parent: the markers they share, else the marker set's joint
