@@ -153,8 +153,9 @@ TEST(SegmentFitter, WithoutBonesFitsRotationsFromTheMarkers) {
   const auto fit = w.fitter(0.03).fit(w.truth, 1.0, all, false);
   // The crouch's pelvis is the least rigid segment (its front markers move with the thighs in
   // the generator's skinning, by 20 mm), so it is left out. The turn's last ICP steps go to the
-  // nearest vertices, about 15 mm apart on this body: hence 12 mm.
-  EXPECT_LT(w.worst_error(fit, "pelvis"), 0.012);
+  // nearest vertices, about 15 mm apart on this body: hence up to 20 mm (the right heel, whose
+  // foot turns about an ankle that its shank's turn placed).
+  EXPECT_LT(w.worst_error(fit, "pelvis"), 0.02);
 }
 
 namespace {

@@ -106,15 +106,14 @@ TEST(MeshPriors, TheGeneratedBodyAtTwoResolutions) {
     EXPECT_EQ(p.front.name(), "+Z");
     // The generator puts its markers by its own rules, not base.obj's landmarks: a looser bound,
     // and looser still on the limbs, whose markers it puts at other shares of its bones (its
-    // UPA 5-9 cm from where base.obj's rule puts it), and on its head band, which it puts high
-    // on the forehead where CMU's subjects wear it over the temples (subjects_test.cpp).
+    // UPA 5-9 cm from where base.obj's rule puts it).
     const auto d = distances(b.mesh.V, p, b.marker_vertex);
     EXPECT_EQ(d.size(), 41u);
     for (const auto& [name, m] : d) {
-      const bool own_rule =
+      const bool limb =
           name.size() == 4 &&
-          std::string("UPA ELB FRM FIN SHN THI FHD BHD").find(name.substr(1)) != std::string::npos;
-      EXPECT_LE(m, own_rule ? 0.10 : 0.05) << vertices << " " << name << "; all: " << listing(d);
+          std::string("UPA ELB FRM FIN SHN").find(name.substr(1)) != std::string::npos;
+      EXPECT_LE(m, limb ? 0.10 : 0.05) << vertices << " " << name << "; all: " << listing(d);
     }
   }
 }

@@ -240,7 +240,10 @@ TEST(SynthBody, MarkersAtTheirLandmarks) {
   const double shoulders = std::max(marker(b, "LSHO").y(), marker(b, "RSHO").y());
   for (const char* name : {"LFHD", "RFHD", "LBHD", "RBHD"})
     EXPECT_GT(marker(b, name).y(), shoulders + 0.1);
-  EXPECT_GT(marker(b, "LFHD").z(), marker(b, "LBHD").z() + 0.1);
+  // The head band as CMU's subjects wear it: the front markers over the temples, far apart.
+  EXPECT_GT(marker(b, "LFHD").z(), marker(b, "LBHD").z() + 0.05);
+  EXPECT_GT(marker(b, "LFHD").x() - marker(b, "RFHD").x(), 0.12);
+  EXPECT_GT(marker(b, "LFHD").y(), marker(b, "LBHD").y() + 0.03);
   EXPECT_GT(marker(b, "CLAV").z(), marker(b, "C7").z() + 0.05);
   EXPECT_GT(marker(b, "STRN").z(), marker(b, "T10").z() + 0.1);
   EXPECT_GT(marker(b, "LFWT").z(), marker(b, "LBWT").z() + 0.1);

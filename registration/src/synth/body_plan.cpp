@@ -199,8 +199,9 @@ std::vector<Landmark> landmarks(const Joints& j) {
     Vector3d anchor, direction;
   };
   std::vector<Side> left{
-      {"FHD", head_centre, {0.45, 0.25, 0.85}},
-      {"BHD", head_centre, {0.45, 0.25, -0.85}},
+      // The head band as CMU's subjects wear it: over the temples, low on the back of the head.
+      {"FHD", head_centre, {0.94, 0.15, 0.34}},
+      {"BHD", head_centre, {0.72, -0.45, -0.6}},
       {"SHO", j.shoulder, {0.1, 1.0, 0.0}},
       {"ELB", j.elbow, {0.0, 1.0, 0.0}},  // lateral epicondyle: on the flexion axis
       {"FRM", along(j.elbow, j.wrist, 0.55), {0.0, 0.6, 0.8}},
@@ -209,7 +210,6 @@ std::vector<Landmark> landmarks(const Joints& j) {
       {"FIN", {0.765, 1.392, -0.005}, {0.0, 1.0, 0.0}},
       {"FWT", {0.11, 0.99, 0.0}, {0.3, 0.0, 1.0}},
       {"BWT", {0.06, 1.00, 0.0}, {0.2, 0.0, -1.0}},
-      {"THI", along(j.hip, j.knee, 0.55), {1.0, 0.0, 0.15}},
       {"KNE", j.knee, {1.0, 0.0, 0.0}},  // lateral epicondyle: on the knee's flexion axis
       {"ANK", j.ankle, {1.0, 0.0, 0.0}},
       {"HEE", {0.10, 0.045, 0.0}, {0.0, 0.0, -1.0}},
@@ -221,13 +221,16 @@ std::vector<Landmark> landmarks(const Joints& j) {
     out.push_back({"L" + s.name, s.anchor, s.direction.normalized()});
     out.push_back({"R" + s.name, mirror(s.anchor), mirror(s.direction).normalized()});
   }
-  // Asymmetric pairs (RUPA and RSHN at other heights than their left twins) and the midline.
+  // Asymmetric pairs (RUPA, RTHI and RSHN at other heights than their left twins, as in CMU's
+  // trials) and the midline.
   const Vector3d rshoulder = mirror(j.shoulder), relbow = mirror(j.elbow);
-  const Vector3d rknee = mirror(j.knee), rankle = mirror(j.ankle);
+  const Vector3d rhip = mirror(j.hip), rknee = mirror(j.knee), rankle = mirror(j.ankle);
   out.push_back({"LUPA", along(j.shoulder, j.elbow, 0.45), Vector3d(0, 1, -0.3).normalized()});
   out.push_back({"RUPA", along(rshoulder, relbow, 0.62), Vector3d(0, 1, -0.3).normalized()});
-  out.push_back({"LSHN", along(j.knee, j.ankle, 0.35), Vector3d(0.2, 0, 1).normalized()});
-  out.push_back({"RSHN", along(rknee, rankle, 0.55), Vector3d(-0.2, 0, 1).normalized()});
+  out.push_back({"LTHI", along(j.hip, j.knee, 0.6), Vector3d(1, 0, 0.15).normalized()});
+  out.push_back({"RTHI", along(rhip, rknee, 0.325), Vector3d(-1, 0, 0.15).normalized()});
+  out.push_back({"LSHN", along(j.knee, j.ankle, 0.5), Vector3d(1, 0, 1).normalized()});
+  out.push_back({"RSHN", along(rknee, rankle, 0.35), Vector3d(-1, 0, 1).normalized()});
   out.push_back({"C7", {0.0, 1.47, 0.0}, {0.0, 0.0, -1.0}});
   out.push_back({"T10", {0.0, 1.22, 0.0}, {0.0, 0.0, -1.0}});
   out.push_back({"CLAV", {0.0, 1.41, 0.0}, {0.0, 0.0, 1.0}});
