@@ -77,6 +77,10 @@ void add_method_options(CLI::App* cmd, registration::RegistrationRequest& r) {
   cmd->add_flag("--mesh-places,!--no-mesh-places", o.bodyfit.mesh_places,
                 "bodyfit: markers the priors do not name start and hold the fit at the places "
                 "`mocapreg priors` proposes for them (on by default)");
+  cmd->add_option("--start-pull", o.bodyfit.start_pull,
+                  "bodyfit: share of the way from the fit to a held marker's start (its prior or "
+                  "place) that its answer is sought at (0: the fit alone)")
+      ->capture_default_str();
 }
 
 CLI::App* add_register_command(CLI::App& app, mocapreg::RegisterArgs& reg) {

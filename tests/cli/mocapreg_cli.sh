@@ -83,6 +83,7 @@ expect_error "positive count" "${reg[@]}" --frames auto:0
 printf 'v 0 0 0\nv 1 0 nan\nf 1 2 1\n' > "$work/nan.obj"
 expect_error nan.obj register --mesh "$work/nan.obj" --markers "$case/trial.c3d" --priors "$case/priors.json" -o "$work/keep.json"
 expect_error motion "${reg[@]}" --skeleton "$case/skeleton.asf"
+expect_error "start pull" "${reg[@]}" --start-pull 1.5
 # Priors proposed from the mesh: a file register reads, and register without --priors.
 "$bin" priors --mesh "$case/body.obj" -o "$work/proposed.json" 2> "$work/log" || { cat "$work/log"; fail "priors"; }
 grep -q "up +Y (detected), front +Z (detected)" "$work/log" || fail "priors does not say which axes it chose"
