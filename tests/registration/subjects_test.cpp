@@ -85,10 +85,21 @@ TEST(Subjects, LandmarksSitWhereTheMarkerGuideSays) {
   EXPECT_LT(at("CLAV").y(), at("C7").y() + 0.05);
   EXPECT_LT(at("C7").y(), at("LFHD").y());
   // Front (+Z) and back.
-  for (const char* front : {"CLAV", "STRN", "LFWT", "RFWT", "LFHD", "LTOE", "LSHN"})
+  for (const char* front : {"CLAV", "STRN", "LFWT", "RFWT", "LFHD", "LTOE"})
     EXPECT_GT(at(front).z(), 0.02) << front;
   for (const char* back : {"C7", "T10", "RBAC", "LBWT", "RBWT", "LBHD", "LHEE"})
     EXPECT_LT(at(back).z(), 0.0) << back;
+  // The shin markers on the shank's lateral side, as in CMU's trials: within 3 cm of the line
+  // from the lateral knee to the lateral ankle, and out to the side of it more than forwards or
+  // backwards.
+  for (const char* side : {"L", "R"}) {
+    const Eigen::Vector3d knee = at(std::string(side) + "KNE"),
+                          ankle = at(std::string(side) + "ANK");
+    const Eigen::Vector3d shin = at(std::string(side) + "SHN"), axis = (knee - ankle).normalized();
+    const Eigen::Vector3d off = (shin - ankle) - (shin - ankle).dot(axis) * axis;
+    EXPECT_LT(off.norm(), 0.03) << side;
+    EXPECT_GT(std::abs(off.x()), std::abs(off.z())) << side;
+  }
   // The elbow and wrist down the arm, the thumb side of the wrist in front of the other.
   EXPECT_GT(at("LSHO").y(), at("LELB").y());
   EXPECT_GT(at("LELB").y(), at("LWRB").y());

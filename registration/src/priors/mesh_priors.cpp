@@ -460,10 +460,12 @@ class Landmarks {
           what);
     };
     out[S + "ANK"] = extreme_at(ankle, lateral, S + "ANK (lateral malleolus)");
-    // The shin on the front of the shank's lateral side, the right thigh well above the left.
-    const Vec anterolateral = std::sqrt(0.5) * (f_.front + lateral);
+    // The shin on the shank's lateral side, a little to the front (landmarks.cpp); the right
+    // thigh well above the left.
+    const double shin_turn = 75.0 * std::numbers::pi / 180.0;
+    const Vec shin_side = std::cos(shin_turn) * f_.front + std::sin(shin_turn) * lateral;
     out[S + "SHN"] =
-        extreme_at(knee + (s > 0 ? 0.5 : 0.35) * (ankle - knee), anterolateral, S + "SHN (shin)");
+        extreme_at(knee + (s > 0 ? 0.5 : 0.35) * (ankle - knee), shin_side, S + "SHN (shin)");
     out[S + "THI"] = extreme_at(hip + (s > 0 ? 0.6 : 0.325) * (knee - hip), lateral,
                                 S + "THI (lateral thigh)", hip + 0.6 * (knee - hip));
     out[S + "HEE"] = best(

@@ -169,13 +169,15 @@ void add_side(const LandmarkFinder& f, char side, std::vector<Landmark>& out) {
       "back waist over the posterior superior iliac spine");
   // Thigh and shin as the shared CMU trials place them (their markers against the knee, ankle
   // and waist markers): the right thigh marker well above the left one, the shin markers on the
-  // front of the shank's lateral side rather than on the tibia's crest.
+  // shank's lateral side, 15 degrees to the front (round the knee-ankle line from the foot's
+  // forward direction the trials' sit at 90-135 degrees, 2-3 cm off it), not on the tibia.
   add("THI", f.on_limb(hip, knee, side == 'L' ? 0.6 : 0.325, lateral, "THI"),
       "lateral thigh, 60% (right: 33%) from hip to knee");
   add("KNE", f.on_limb(hip, knee, 1.0, lateral, "KNE"), "lateral femoral epicondyle");
-  const Vec anterolateral = std::sqrt(0.5) * (kFront + lateral);
-  add("SHN", f.on_limb(knee, ankle, side == 'L' ? 0.5 : 0.35, anterolateral, "SHN"),
-      "front of the shank's lateral side, half-way (right: 35%) from knee to ankle");
+  const double shin_turn = 75.0 * std::numbers::pi / 180.0;  // from the front to the side
+  const Vec shin_side = std::cos(shin_turn) * kFront + std::sin(shin_turn) * lateral;
+  add("SHN", f.on_limb(knee, ankle, side == 'L' ? 0.5 : 0.35, shin_side, "SHN"),
+      "lateral side of the shank, half-way (right: 35%) from knee to ankle");
   add("ANK", f.on_limb(knee, ankle, 1.0, lateral, "ANK", 0.08), "lateral malleolus");
   const Vec toe2 = joint("toe2-1"), toe5 = joint("toe5-1");
   const double toe_level = f.level(0.035);

@@ -229,8 +229,8 @@ std::vector<Landmark> landmarks(const Joints& j) {
   out.push_back({"RUPA", along(rshoulder, relbow, 0.62), Vector3d(0, 1, -0.3).normalized()});
   out.push_back({"LTHI", along(j.hip, j.knee, 0.6), Vector3d(1, 0, 0.15).normalized()});
   out.push_back({"RTHI", along(rhip, rknee, 0.325), Vector3d(-1, 0, 0.15).normalized()});
-  out.push_back({"LSHN", along(j.knee, j.ankle, 0.5), Vector3d(1, 0, 1).normalized()});
-  out.push_back({"RSHN", along(rknee, rankle, 0.35), Vector3d(-1, 0, 1).normalized()});
+  out.push_back({"LSHN", along(j.knee, j.ankle, 0.5), Vector3d(0.97, 0, 0.26).normalized()});
+  out.push_back({"RSHN", along(rknee, rankle, 0.35), Vector3d(-0.97, 0, 0.26).normalized()});
   out.push_back({"C7", {0.0, 1.47, 0.0}, {0.0, 0.0, -1.0}});
   out.push_back({"T10", {0.0, 1.22, 0.0}, {0.0, 0.0, -1.0}});
   out.push_back({"CLAV", {0.0, 1.41, 0.0}, {0.0, 0.0, 1.0}});
