@@ -298,7 +298,7 @@ TEST(BodyFit, ExactStartsAloneDoNotKeepTheFitOnTheAnswer) {
 
 // The mesh's places for the 30 markers a person does not click hold the fit along the skin.
 // Measured on the development half, frame by frame: 8.5 mm with them, 14.4 mm with each moved
-// 10-30 mm (rough-atlas: a template whose rules miss), 21.6 mm without them.
+// 10-30 mm (rough-atlas: a template whose rules miss), 22.3 mm without them.
 TEST(BodyFit, TheMeshsPlacesForEveryMarkerHoldTheFit) {
   SKIP_WITHOUT_DATA(kRig);
   const auto shaped_median = [&](SuitePriors priors, bool places) {
