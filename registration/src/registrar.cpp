@@ -46,9 +46,8 @@ Registrar::Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet
   std::map<std::string, int> places = options_.bodyfit.places;
   const bool may_fit = options_.method == Method::Auto || options_.method == Method::BodyFit;
   if (places.empty() && options_.bodyfit.mesh_places && may_fit) {
-    std::vector<std::string> names;
-    for (std::size_t m = 0; m < set_.size(); ++m) names.push_back(set_.marker(int(m)));
-    const CompletedPriors completed = complete_priors(mesh, surface_.candidates(), priors, names);
+    const CompletedPriors completed =
+        complete_priors(mesh, surface_.candidates(), priors, set_.markers());
     places = completed.added;
     if (options_.progress) options_.progress(completed.note);
   }

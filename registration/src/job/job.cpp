@@ -98,11 +98,9 @@ TrialRegistration register_trial(const RegistrationRequest& r) {
     const PriorProposal proposal =
         naming(r.mesh, [&] { return propose_priors(out.mesh, candidates); });
     priors = step_priors(proposal);
-    if (options.bodyfit.mesh_places && options.bodyfit.places.empty()) {
-      std::vector<std::string> names;
-      for (std::size_t m = 0; m < set.size(); ++m) names.push_back(set.marker(int(m)));
-      options.bodyfit.places = complete_priors_from(out.mesh, proposal, priors, names).added;
-    }
+    if (options.bodyfit.mesh_places && options.bodyfit.places.empty())
+      options.bodyfit.places =
+          complete_priors_from(out.mesh, proposal, priors, set.markers()).added;
     if (r.options.progress)
       r.options.progress("no --priors: the paper's " + std::to_string(priors.size()) +
                          " proposed from the mesh (mocapreg priors), and " +

@@ -466,8 +466,10 @@ class Landmarks {
     const Vec shin_side = std::cos(shin_turn) * f_.front + std::sin(shin_turn) * lateral;
     out[S + "SHN"] =
         extreme_at(knee + (s > 0 ? 0.5 : 0.35) * (ankle - knee), shin_side, S + "SHN (shin)");
-    out[S + "THI"] = extreme_at(hip + (s > 0 ? 0.6 : 0.325) * (knee - hip), lateral,
-                                S + "THI (lateral thigh)", hip + 0.6 * (knee - hip));
+    // Both thighs are told apart at the left marker's level: the right one's is near the crotch.
+    const double left_thigh = 0.6, thigh = s > 0 ? left_thigh : 0.325;
+    out[S + "THI"] = extreme_at(hip + thigh * (knee - hip), lateral, S + "THI (lateral thigh)",
+                                hip + left_thigh * (knee - hip));
     out[S + "HEE"] = best(
         [&](const Vec& p) {
           if (!own_leg(p, ankle_x)) return -std::numeric_limits<double>::infinity();
