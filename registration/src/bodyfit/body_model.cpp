@@ -181,6 +181,42 @@ class Fitter {
     } else {
       maps_[g] = worst_residual(m, slots) > o_.turn_search_above ? best_turn(m, slots) : m;
     }
+    // The turn that takes the segment's held markers onto their starts about the joint, where
+    // that scores better: in a deep bend the grid's best place on the skin can be a wrong one.
+    if (const auto held = held_turn(m, slots)) {
+      const auto angle = [&](const SegmentSimilarity& s) {
+        return Eigen::AngleAxisd(s.rotation * pm.rotation.transpose()).angle();
+      };
+      if (turn_score(*held, slots, angle(*held)) < turn_score(*maps_[g], slots, angle(*maps_[g])))
+        maps_[g] = *held;
+    }
+  }
+
+  // `about` turned (about its frame centre, the joint) by Kabsch so that the segment's markers
+  // with a trusted start land on those starts; nullopt with fewer than two such markers off the
+  // joint's line.
+  std::optional<SegmentSimilarity> held_turn(const SegmentSimilarity& about,
+                                             const std::vector<int>& slots) const {
+    Mat H = Mat::Zero();
+    Vec a_sum = Vec::Zero(), b_sum = Vec::Zero();
+    int n = 0;
+    for (int k : slots)
+      if (in_.trusted_start[std::size_t(k)] && in_.start[std::size_t(k)] >= 0) {
+        const Vec a = q(in_.start[std::size_t(k)]) - about.template_centre;
+        const Vec b = in_.z[std::size_t(k)] - about.frame_centre;
+        H += a * b.transpose();
+        a_sum += a, b_sum += b;
+        ++n;
+      }
+    if (n == 0 || a_sum.norm() < 1e-6 || b_sum.norm() < 1e-6) return std::nullopt;
+    SegmentSimilarity m = about;
+    if (const auto R = n >= 2 ? kabsch_rotation(H, 0.05) : std::nullopt) {
+      m.rotation = *R;
+    } else {  // markers along the bone: swing it onto theirs, the twist kept from `about`
+      m.rotation =
+          Mat(Eigen::Quaterniond::FromTwoVectors(about.rotation * b_sum, a_sum)) * about.rotation;
+    }
+    return m;
   }
 
   // The mean frame point of segment g's joints with its parent or (`distal`) with its children.
