@@ -105,15 +105,15 @@ TEST(MeshPriors, TheGeneratedBodyAtTwoResolutions) {
     EXPECT_EQ(p.up.name(), "+Y");
     EXPECT_EQ(p.front.name(), "+Z");
     // The generator puts its markers by its own rules, not base.obj's landmarks: a looser bound,
-    // and looser still on the limbs, whose markers it puts at other shares of its bones (its
-    // UPA 5-9 cm from where base.obj's rule puts it).
+    // and looser still on the limbs, whose markers it puts at other shares of its bones and
+    // round them (its UPA 5-10 cm from where base.obj's rule puts it, its elbow 4-8 cm).
     const auto d = distances(b.mesh.V, p, b.marker_vertex);
     EXPECT_EQ(d.size(), 41u);
     for (const auto& [name, m] : d) {
       const bool limb =
           name.size() == 4 &&
           std::string("UPA ELB FRM FIN SHN").find(name.substr(1)) != std::string::npos;
-      EXPECT_LE(m, limb ? 0.10 : 0.05) << vertices << " " << name << "; all: " << listing(d);
+      EXPECT_LE(m, limb ? 0.11 : 0.05) << vertices << " " << name << "; all: " << listing(d);
     }
   }
 }

@@ -1,6 +1,6 @@
 // Priors from the mesh (mesh_priors.hpp): the body's axes from cross-sections of its surface,
 // then the evaluation's landmark rules (after CMU's marker guide) with the joints they need
-// estimated from the same cross-sections (the buttocks, the neck, the ankle) or from rings along
+// estimated from the same cross-sections (the crotch, the neck, the ankle) or from rings along
 // the arms (the wrist, the elbow).
 
 #include "registration/mesh_priors.hpp"
@@ -269,28 +269,24 @@ struct Slices {
         lo = std::min(lo, s.points[k].x()), hi = std::max(hi, s.points[k].x());
     return hi - lo;
   }
-  // The level in [lo, hi] (fractions of the height) where a profile p(t) peaks, to a fraction
-  // of the 0.25% sampling step (a parabola through the best sample and its neighbours).
-  template <class Profile>
-  static double peak_level(double lo, double hi, Profile p) {
-    constexpr double step = 0.0025;
-    std::vector<double> v;
-    for (double t = lo; t <= hi + 1e-9; t += step) v.push_back(p(t));
-    std::size_t i = 1;
-    for (std::size_t k = 1; k + 1 < v.size(); ++k)
-      if (v[k] > v[i]) i = k;
-    const double curve = v[i - 1] - 2.0 * v[i] + v[i + 1];
-    const double shift = curve < 0.0 ? 0.5 * (v[i - 1] - v[i + 1]) / curve : 0.0;
-    return lo + (double(i) + shift) * step;
-  }
-  // The buttocks' furthest point back (within 12% of the height of the mid-line), level with
-  // the hip joints (the gluteal bulge over the femoral heads and greater trochanters).
-  double buttock() const {
-    return peak_level(0.44, 0.62, [&](double t) {
-      double back = -INFINITY;
-      for (const Vec& p : points_at(t, 0.12)) back = std::max(back, -p.z());
-      return back;
-    });
+  // The crotch: the lowest level between 35% and 60% of the height where the surface crosses
+  // the mid-line (below it the legs' cross-sections lie apart), to 0.05% of the height.
+  double crotch() const {
+    const auto crossed = [&](double t) {
+      for (const Vec& p : points_at(t, 0.15))
+        if (std::abs(p.x()) < 0.002 * f.height) return true;
+      return false;
+    };
+    double lo = 0.35, hi = 0.60;
+    if (crossed(lo) || !crossed(hi))
+      throw pgm::Error(
+          "mesh priors: no crotch between 35% and 60% of the height: not a standing "
+          "humanoid with two legs");
+    while (hi - lo > 0.0005) {
+      const double mid = 0.5 * (lo + hi);
+      (crossed(mid) ? hi : lo) = mid;
+    }
+    return hi;
   }
   // The neck: the narrowest level between the shoulders and the head.
   double neck() const {
@@ -303,16 +299,17 @@ struct Slices {
 
 // The landmarks as the evaluation defines them on MakeHuman's base.obj (subjects/landmarks.cpp,
 // after CMU's marker guide), with the joints that rule set takes from MakeHuman's rig estimated
-// from the surface instead: the hip level with the buttocks' furthest point back, the neck and the
-// clavicles from the neck's narrowest cross-section, the knee at a fixed share of the height. The
-// constants were read off base.obj and the subjects suite's development shapes (their rig against
-// these features); the buttock feature itself was picked after looking at all nine bodies'
-// profiles, the test half's shapes included.
+// from the surface instead: the hip and knee levels from the crotch's, the neck and the
+// clavicles from the neck's narrowest cross-section. The constants were read off base.obj and the
+// subjects suite's development shapes (their rig against these features; the test half's shapes
+// were looked at only to report).
 class Landmarks {
  public:
   Landmarks(const Body& body, const Frame& f) : body_(body), f_(f), slices_{body, f} {
     neck_ = slices_.neck();
-    hip_ = slices_.buttock();
+    const double crotch = slices_.crotch();
+    hip_ = crotch + kHipAboveCrotch;
+    knee_ = kKneeCrotchShare * crotch;
   }
 
   std::map<std::string, int> find() const {
@@ -341,7 +338,7 @@ class Landmarks {
     out["RBAC"] = at(-0.055 * H, 0.775 * H, -f_.front, "RBAC (right scapula)");
     const double hip = hip_ * H, hip_x = 0.0628 * H;
     const double shoulder_level = (neck_ - 0.07) * H, shoulder_x = 0.1016 * H;
-    const double knee = 0.2794 * H;
+    const double knee = (knee_ + kKneeMarkerAbove) * H;
     for (int s : {1, -1}) {
       const std::string S = s > 0 ? "L" : "R";
       const Vec lateral = s * f_.left;
@@ -401,11 +398,16 @@ class Landmarks {
         break;
       }
     const double elbow = kElbowShare * wrist;
-    // The upper arm's axis from its distal half (near the root the rings take in the armpit),
-    // its length taken as the forearm's.
-    const Vec c_elbow = rings.centre(elbow, w), c_wrist = rings.centre(wrist, w);
-    const Vec upper = (c_elbow - rings.centre(0.5 * elbow, w)).normalized(),
-              fore = (c_wrist - c_elbow).normalized();
+    // The upper arm's length taken as the forearm's.
+    // The upper arm's axis from the rings of its middle (near the root they take in the armpit,
+    // near the elbow the forearm's flesh, which a rest pose's bent arm puts in front of the
+    // joint), and the elbow on that axis.
+    const Vec c_upper = rings.centre(0.4 * elbow, w);
+    const Vec upper = (rings.centre(0.8 * elbow, w) - c_upper).normalized();
+    const Vec c_elbow = c_upper + 0.6 * elbow * upper;
+    // The forearm between its rings' centres at the elbow and at the wrist.
+    const Vec c_fore = rings.centre(elbow, w), c_wrist = rings.centre(wrist, w);
+    const Vec fore = (c_wrist - c_fore).normalized();
     const Vec c_root = c_elbow - (c_wrist - c_elbow).norm() * upper;
     const Vec lateral = s * f_.left;
     const auto arm_vertex = [&](const Vec& centre, const Vec& u, const Vec& dir,
@@ -415,7 +417,7 @@ class Landmarks {
     out[S + "UPA"] = arm_vertex(c_root + (s > 0 ? 0.5 : 0.4) * (c_elbow - c_root), upper, lateral,
                                 S + "UPA (lateral upper arm)");
     out[S + "ELB"] = arm_vertex(c_elbow, upper, lateral, S + "ELB (lateral epicondyle)");
-    out[S + "FRM"] = arm_vertex(0.5 * (c_elbow + c_wrist), fore, lateral, S + "FRM (forearm)");
+    out[S + "FRM"] = arm_vertex(0.5 * (c_fore + c_wrist), fore, lateral, S + "FRM (forearm)");
     // Thumb to little finger: the wrist's widest direction across the arm, thumb to the front.
     const std::vector<int> ring = rings.ring(wrist, w);
     Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
@@ -443,7 +445,7 @@ class Landmarks {
     const double H = f_.height;
     const std::string S = s > 0 ? "L" : "R";
     const Vec lateral = s * f_.left;
-    const double ankle = kAnkleLevel * H, knee = kKneeJointLevel * H, hip = hip_ * H;
+    const double ankle = kAnkleLevel * H, knee = knee_ * H, hip = hip_ * H;
     const double ankle_x = slices_.leg(kAnkleLevel + 0.03, s);
     const auto own_leg = [&](const Vec& p, double leg_x) {
       return (x(p) - leg_x) * s > -0.08 * H && std::abs(x(p) - leg_x) <= 0.08 * H;
@@ -518,14 +520,21 @@ class Landmarks {
   }
 
   // Shares of the height and of the arm, read off base.obj and the development shapes.
-  static constexpr double kArmCut = 0.105;         // the arm's root: this far from the mid-line
-  static constexpr double kElbowShare = 0.5;       // of the way from the root to the wrist
-  static constexpr double kWristBefore = 0.003;    // the joint: this far before the hand widens
-  static constexpr double kFinReach = 0.046;       // past the wrist: the metacarpal heads
-  static constexpr double kAnkleLevel = 0.047;     // the malleoli
-  static constexpr double kHeelLevel = 0.036;      // the heel marker, level with the toe's
-  static constexpr double kKneeJointLevel = 0.27;  // the knee joint (the marker is a little higher)
-  static constexpr double kToeShare = 0.27;        // of the foot's length behind the toes' tip
+  static constexpr double kArmCut = 0.105;       // the arm's root: this far from the mid-line
+  static constexpr double kElbowShare = 0.5;     // of the way from the root to the wrist
+  static constexpr double kWristBefore = 0.003;  // the joint: this far before the hand widens
+  static constexpr double kFinReach = 0.04;      // past the wrist: the metacarpal heads
+  static constexpr double kAnkleLevel = 0.047;   // the malleoli
+  static constexpr double kHeelLevel = 0.036;    // the heel marker, level with the toe's
+  // The knee joint, a share of the crotch's level (0.58-0.61 on base.obj and the development
+  // shapes, whose legs' length a share of the height misses by up to 4 cm), and the knee
+  // marker's level above it.
+  static constexpr double kKneeCrotchShare = 0.597;
+  static constexpr double kKneeMarkerAbove = 0.0094;
+  // The hip joints' level above the crotch (MakeHuman's rig: 0.049-0.054 of the height on those
+  // bodies; the buttocks' furthest point back, used before, missed it by up to 0.008).
+  static constexpr double kHipAboveCrotch = 0.056;
+  static constexpr double kToeShare = 0.27;  // of the foot's length behind the toes' tip
   static constexpr double kMt5Share = 0.33;
 
   // Off the line a landmark is sought along, d metres cost d^2 / kOffLine of extremity.
@@ -583,7 +592,7 @@ class Landmarks {
   const Body& body_;
   const Frame& f_;
   Slices slices_;
-  double neck_ = 0.0, hip_ = 0.0;
+  double neck_ = 0.0, hip_ = 0.0, knee_ = 0.0;  // levels, fractions of the height
 };
 
 }  // namespace
