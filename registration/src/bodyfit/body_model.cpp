@@ -114,17 +114,18 @@ class Fitter {
     return m;
   }
 
-  // The trunk: the markers of the root segment and of its children that have no joint with it
-  // (the chest on the pelvis).
+  // The trunk: the root segment and its children that have no joint with it (the chest on the
+  // pelvis).
+  bool in_trunk(std::size_t g) const {
+    const int p = (*in_.segments)[g].parent;
+    return p < 0 || ((*in_.segments)[std::size_t(p)].parent < 0 && parent_joints_[g].empty());
+  }
   std::vector<int> trunk_slots() const {
     std::vector<int> trunk;
-    for (std::size_t g = 0; g < maps_.size(); ++g) {
-      const int p = (*in_.segments)[g].parent;
-      const bool root = p < 0, joined = !parent_joints_[g].empty();
-      if (root || (p >= 0 && (*in_.segments)[std::size_t(p)].parent < 0 && !joined))
+    for (std::size_t g = 0; g < maps_.size(); ++g)
+      if (in_trunk(g))
         for (int k : in_.members[g])
           if (std::find(trunk.begin(), trunk.end(), k) == trunk.end()) trunk.push_back(k);
-    }
     return trunk;
   }
 
@@ -403,7 +404,13 @@ class Fitter {
     }
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(4, 14);
     J.block<3, 3>(0, 0) = o_.pose_weight * Mat::Identity();
-    J.block<3, 3>(0, 7) = -o_.pose_weight * Mat::Identity();
+    // A limb (or the head) off the trunk is turned towards the trunk, not the trunk towards it:
+    // the trunk's many markers hold it, and a deep hip bend was otherwise split into a pelvis
+    // tilted with the thighs and a chest bent back (the development half's crouches: thighs at
+    // 35-48 degrees where the start had them at 90). A limb's inner segments keep the two-sided
+    // prior: an upper arm's two markers leave its twist to its forearm's.
+    if (!(in_trunk(std::size_t(parent)) && !in_trunk(seg)))
+      J.block<3, 3>(0, 7) = -o_.pose_weight * Mat::Identity();
     J(3, 6) = o_.scale_weight;
     J(3, 13) = -o_.scale_weight;
     Eigen::VectorXd r(4);
