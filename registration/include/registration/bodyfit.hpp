@@ -2,7 +2,9 @@
 // The body-fit method, for a subject who is another person than the mesh, from the markers
 // alone: the paper's answer (paper.hpp), then the template's segments (pelvis, chest, head, upper
 // arm, forearm, hand, thigh, shank, foot: the marker set's segments) fitted to the frame as one
-// jointed body, each by its own rotation, shift and scale, all at once by Gauss-Newton ICP:
+// jointed body, each by its own rotation, shift and scale (a limb's inner segments also by a
+// stretch along the bone: a subject's limbs are longer or shorter for their girth than the
+// template's), all at once by Gauss-Newton ICP:
 //  - every marker one marker offset off the skin (point to plane; the offset is fitted),
 //  - neighbouring segments agree where they meet: at a marker both carry (knee, elbow, ankle,
 //    wrist), at an estimated joint centre (the marker set's shoulder and neck joints) or at the

@@ -82,6 +82,14 @@ class Fitter {
       if (!step()) break;
     for (std::size_t g = 0; g < maps_.size(); ++g)
       if (!parent_joints_[g].empty()) start_segment(g, whole);
+    // A limb's inner segments (a joint at each end) stretch along their bone.
+    if (o_.stretch_weight > 0.0)
+      for (std::size_t g = 0; g < maps_.size(); ++g) {
+        const auto proximal = joint_mean(g, false), distal = joint_mean(g, true);
+        if (!maps_[g] || !proximal || !distal) continue;
+        const Vec bone = (*maps_[g])(*distal) - (*maps_[g])(*proximal);
+        if (bone.norm() > 1e-6) maps_[g]->axis = bone.normalized();
+      }
   }
 
   // The similarity taking the trunk's prior markers onto their answers (rotation by Kabsch,
@@ -305,7 +313,8 @@ class Fitter {
     return best;
   }
 
-  // Unknowns: per active segment (turn w, shift d, log-scale), then the offset.
+  // Unknowns: per active segment (turn w, shift d, log-scale, log-stretch), then the offset.
+  static constexpr int kUnknowns = 8;
   struct Layout {
     std::vector<int> entry;  // per segment: first unknown, or -1
     Eigen::Index size = 0;
@@ -314,18 +323,23 @@ class Fitter {
     Layout l;
     l.entry.assign(maps_.size(), -1);
     for (std::size_t g = 0; g < maps_.size(); ++g)
-      if (maps_[g]) l.entry[g] = int(l.size), l.size += 7;
+      if (maps_[g]) l.entry[g] = int(l.size), l.size += kUnknowns;
     ++l.size;  // the offset
     return l;
   }
 
-  // d x / d unknowns of the segment's map at z: [-[u]x, I, u] with u = x - template centre.
-  Eigen::Matrix<double, 3, 7> point_jacobian(const SegmentSimilarity& m, const Vec& z) const {
-    const Vec u = m(z) - m.template_centre;
-    Eigen::Matrix<double, 3, 7> J;
-    J.block<3, 3>(0, 0) = -skew(u);
+  // d x / d unknowns of the segment's map at z: [-L [r]x, I, u, e^t (a.v) a] with r = R (z - c),
+  // L the linear part, u = L r = x - template centre, v = e^log_scale r, t the log-stretch.
+  using PointJacobian = Eigen::Matrix<double, 3, kUnknowns>;
+  PointJacobian point_jacobian(const SegmentSimilarity& m, const Vec& z) const {
+    const Vec r = m.rotation * (z - m.frame_centre), v = std::exp(m.log_scale) * r;
+    Mat L;
+    for (int c = 0; c < 3; ++c) L.col(c) = m.scaled(Mat::Identity().col(c));
+    PointJacobian J;
+    J.block<3, 3>(0, 0) = -L * skew(r);
     J.block<3, 3>(0, 3) = Mat::Identity();
-    J.col(6) = u;
+    J.col(6) = m.scaled(r);
+    J.col(7) = std::exp(m.log_stretch) * m.axis.dot(v) * m.axis;
     return J;
   }
 
@@ -346,7 +360,7 @@ class Fitter {
   };
   static std::vector<Eigen::Index> columns(const Layout& l, std::size_t seg) {
     std::vector<Eigen::Index> c;
-    for (int i = 0; i < 7; ++i) c.push_back(l.entry[seg] + i);
+    for (int i = 0; i < kUnknowns; ++i) c.push_back(l.entry[seg] + i);
     return c;
   }
 
@@ -361,16 +375,16 @@ class Fitter {
       const Vec z = in_.z[std::size_t(k)], x = m(z);
       const int row = nearest(x);
       const Vec n = N().row(row).transpose(), target = q(row);
-      const Eigen::Matrix<double, 3, 7> Jp = point_jacobian(m, z);
+      const PointJacobian Jp = point_jacobian(m, z);
       const double r = n.dot(x - target);
       const double w = 1.0 / (1.0 + std::pow(r / o_.robust_scale, 2));
-      Eigen::MatrixXd J(1, 8);
-      J.block<1, 7>(0, 0) = n.transpose() * Jp;
-      J(0, 7) = -1.0;
+      Eigen::MatrixXd J(1, kUnknowns + 1);
+      J.leftCols(kUnknowns) = n.transpose() * Jp;
+      J(0, kUnknowns) = -1.0;
       eq.add(J, cols, Eigen::VectorXd::Constant(1, r), w);
-      Eigen::MatrixXd J3(3, 8);
-      J3.block<3, 7>(0, 0) = Jp;
-      J3.col(7) = -n;
+      Eigen::MatrixXd J3(3, kUnknowns + 1);
+      J3.leftCols(kUnknowns) = Jp;
+      J3.col(kUnknowns) = -n;
       eq.add(J3, cols, x - target, w * o_.point_share);
       if (in_.trusted_start[std::size_t(k)] && in_.start[std::size_t(k)] >= 0) {
         const Vec a = q(in_.start[std::size_t(k)]);
@@ -384,9 +398,15 @@ class Fitter {
   // prior on its scale; a root's scale stays near the start's (from the priors).
   void add_segment_priors(Normal& eq, const Layout& l, std::size_t seg) const {
     const SegmentSimilarity& m = *maps_[seg];
+    if (!m.axis.isZero()) {  // a limb's stretch stays near none
+      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(1, kUnknowns);
+      J(0, 7) = o_.stretch_weight;
+      eq.add(J, columns(l, seg), Eigen::VectorXd::Constant(1, o_.stretch_weight * m.log_stretch),
+             1.0);
+    }
     const int parent = (*in_.segments)[seg].parent;
     if (parent < 0 || !maps_[std::size_t(parent)]) {
-      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(1, 7);
+      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(1, kUnknowns);
       J(0, 6) = o_.root_scale_weight;
       eq.add(J, columns(l, seg),
              Eigen::VectorXd::Constant(1, o_.root_scale_weight * (m.log_scale - start_log_scale_)),
@@ -397,12 +417,12 @@ class Fitter {
     std::vector<Eigen::Index> both = columns(l, seg);
     for (Eigen::Index c : columns(l, std::size_t(parent))) both.push_back(c);
     for (const FitJoint* j : joints_of(seg)) {
-      Eigen::MatrixXd J(3, 14);
-      J.leftCols(7) = point_jacobian(m, j->point);
-      J.rightCols(7) = -point_jacobian(pm, j->point);
+      Eigen::MatrixXd J(3, 2 * kUnknowns);
+      J.leftCols(kUnknowns) = point_jacobian(m, j->point);
+      J.rightCols(kUnknowns) = -point_jacobian(pm, j->point);
       eq.add(J, both, m(j->point) - pm(j->point), o_.joint_weight * j->weight);
     }
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(4, 14);
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(4, 2 * kUnknowns);
     J.block<3, 3>(0, 0) = o_.pose_weight * Mat::Identity();
     // A limb (or the head) off the trunk is turned towards the trunk, not the trunk towards it:
     // the trunk's many markers hold it, and a deep hip bend was otherwise split into a pelvis
@@ -410,9 +430,9 @@ class Fitter {
     // 35-48 degrees where the start had them at 90). A limb's inner segments keep the two-sided
     // prior: an upper arm's two markers leave its twist to its forearm's.
     if (!(in_trunk(std::size_t(parent)) && !in_trunk(seg)))
-      J.block<3, 3>(0, 7) = -o_.pose_weight * Mat::Identity();
+      J.block<3, 3>(0, kUnknowns) = -o_.pose_weight * Mat::Identity();
     J(3, 6) = o_.scale_weight;
-    J(3, 13) = -o_.scale_weight;
+    J(3, kUnknowns + 6) = -o_.scale_weight;
     Eigen::VectorXd r(4);
     r.head<3>() = o_.pose_weight * log_rotation(m.rotation * pm.rotation.transpose());
     r(3) = o_.scale_weight * (m.log_scale - pm.log_scale);
@@ -450,6 +470,7 @@ class Fitter {
       m.rotation = exp_rotation(w) * m.rotation;
       m.template_centre += delta.segment<3>(e + 3);
       m.log_scale += std::clamp(delta(e + 6), -0.03, 0.03);
+      m.log_stretch += std::clamp(delta(e + 7), -0.03, 0.03);
     }
     offset_ = std::clamp(offset_ + delta(off), 0.0, 0.05);
     return delta.lpNorm<Eigen::Infinity>() > 1e-7;

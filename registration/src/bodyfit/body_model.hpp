@@ -1,7 +1,8 @@
 #pragma once
 // The subject as the template's segments moved apart: each segment of the marker set (pelvis,
 // chest, head, upper arm, forearm, hand, thigh, shank, foot) maps the frame onto the template by
-// its own similarity x = e^sigma R (z - c) + d, fitted jointly over the whole body by
+// its own similarity x = e^sigma R (z - c) + d (a limb's inner segments also stretched along
+// the bone, where a joint ends it at both ends), fitted jointly over the whole body by
 // Gauss-Newton ICP:
 //  - each marker lies one marker offset (a fitted length, shared by all markers) off the skin,
 //    point to plane, with a small point-to-point share and a robust (Cauchy) weight;
@@ -33,6 +34,7 @@ struct BodyModelWeights {
   double pose_weight = 0.05;        // metres of misfit per radian of bend against the parent
   double pose_bend_scale = 1.0;     // radians: the pose prior's Cauchy scale in the bend
   double scale_weight = 0.2;        // metres of misfit per unit of log-scale difference
+  double stretch_weight = 0.05;     // metres of misfit per unit of a limb's log-stretch (0: none)
   double root_scale_weight = 0.2;   // the same for a root segment against the starting scale
   double offset_weight = 0.5;       // against the marker-offset's start
   double prior_pull = 0.3;          // towards the prior markers' answers (rough: 10-30 mm off)
@@ -64,9 +66,18 @@ struct BodyFitInput {
 struct SegmentSimilarity {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // frame -> template axes
   double log_scale = 0.0;
+  // A stretch along the limb's axis (template axes; zero: none) beside the scale: a subject's
+  // limb is longer or shorter for its girth than the template's.
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  double log_stretch = 0.0;
   Eigen::Vector3d frame_centre = Eigen::Vector3d::Zero(), template_centre = Eigen::Vector3d::Zero();
+  // The linear part, after the rotation: e^log_scale (I + (e^log_stretch - 1) axis axis^T).
+  Eigen::Vector3d scaled(const Eigen::Vector3d& turned) const {
+    const Eigen::Vector3d v = std::exp(log_scale) * turned;
+    return v + (std::exp(log_stretch) - 1.0) * axis.dot(v) * axis;
+  }
   Eigen::Vector3d operator()(const Eigen::Vector3d& z) const {
-    return template_centre + std::exp(log_scale) * (rotation * (z - frame_centre));
+    return template_centre + scaled(rotation * (z - frame_centre));
   }
 };
 
