@@ -264,6 +264,36 @@ TEST(BodyFit, PlacesTheMeshsOwnRestPoseFromRoughPriors) {
   EXPECT_GT(summarise(body_fit).within_20mm, summarise(paper).within_20mm + 0.1);
 }
 
+// A deep crouch bends the thighs 90 degrees and more at the hip. The body fit once started a
+// leg folded onto the waist (the development half's right feet 16-41 cm off) and split the hip
+// bend between the thighs and a pelvis tilted with them; every marker below the knee now stays
+// within 50 mm (the knees themselves, whose front-waist markers MakeHuman's skinning drags onto
+// the thighs, are up to 95 mm off).
+TEST(BodyFit, ACrouchKeepsTheLowerLegsOnTheirLegs) {
+  SKIP_WITHOUT_DATA(kRig);
+  const auto pose_list = poses(Half::Development);
+  const auto crouch = std::find_if(pose_list.begin(), pose_list.end(),
+                                   [](const PoseSpec& p) { return p.name == "crouch"; });
+  ASSERT_NE(crouch, pose_list.end());
+  const auto subject_list = subjects(Half::Development);
+  for (std::size_t s = 0; s < subject_list.size(); ++s) {
+    std::vector<std::pair<const ShapeTarget*, double>> targets;
+    for (const auto& [stem, w] : subject_list[s].targets)
+      targets.emplace_back(&base().targets.at(stem), w);
+    MarkerPlacement placement;
+    placement.seed = 1000u + unsigned(s);
+    const SubjectFrame f =
+        place_markers(pose_body(apply_targets(base().mesh.V, targets), base().rig, crouch->pose),
+                      base().body_faces, base().landmarks, placement, 5);
+    for (const PlacedMarker& m : body_fit().run(f.frame).markers) {
+      if (std::string("SHN ANK HEE TOE MT5").find(m.name.substr(1)) == std::string::npos) continue;
+      const double error =
+          (base().mesh.V.row(m.vertex) - base().mesh.V.row(f.truth.at(m.name))).norm();
+      EXPECT_LE(1000.0 * error, 50.0) << subject_list[s].name << " " << m.name;
+    }
+  }
+}
+
 // Truth and truth-starts give the fit the same exact starts; under truth every marker's true
 // vertex also holds the fit, under truth-starts only the 11 suite markers do. Measured on the
 // development half, frame by frame: 7.0 and 17.2 mm (rough priors and the mesh's places: 8.5):
