@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -15,6 +16,7 @@
 #include "pgm/error.hpp"
 #include "pgm/io/atomic_file.hpp"
 #include "progress_line.hpp"
+#include "registration/job.hpp"
 #include "registration/manifest.hpp"
 #include "registration/mesh_priors.hpp"
 #include "registration/result_io.hpp"
@@ -86,8 +88,10 @@ int run_batch(const BatchArgs& a) {
       rows.push_back({all[k], outdir / all[k].result_name});
   }
   const auto t0 = std::chrono::steady_clock::now();
-  std::mutex lock;  // the log, and the proposed priors shared by rows of one mesh
-  std::map<std::string, std::string> proposed;  // mesh, groups, units -> priors file
+  std::mutex lock;  // the log, and the meshes shared by rows
+  // Mesh, units, groups -> the mesh read (and its priors proposed) once for every row on it.
+  std::map<std::string, std::shared_ptr<const PreparedMesh>> meshes;
+  std::size_t proposals = 0;
   ProgressLine progress("mocapreg batch: ");
   std::size_t finished = 0;
   // A row's end: its line (an error stays on the screen), rows left and the time they need.
@@ -110,21 +114,22 @@ int run_batch(const BatchArgs& a) {
               " s left";
     progress.update(line);
   };
-  // A row without priors: the mesh's proposed priors, proposed once per mesh and kept in OUTDIR.
-  const auto priors_for = [&](const Row& r) {
-    if (!r.priors.empty()) return r.priors;
+  // A row's mesh, read once for every row on it; for a row without priors also proposed once,
+  // and the proposed priors kept in OUTDIR.
+  const auto mesh_for = [&](const Row& r, const RegistrationRequest& q) {
     std::string key = r.mesh + "|" + r.mesh_units;
     for (const auto& g : r.mesh_groups) key += "|" + g;
     std::lock_guard<std::mutex> hold(lock);
-    if (const auto it = proposed.find(key); it != proposed.end()) return it->second;
-    MeshReadOptions o;
-    if (!r.mesh_units.empty()) o.units = length_unit_from_string(r.mesh_units);
-    const TriMesh mesh = read_mesh(r.mesh, o);
-    const auto p = propose_priors(mesh, vertices_of_groups(mesh, r.mesh_groups));
-    const fs::path file = outdir / ("proposed_priors_" + std::to_string(proposed.size()) + "_" +
-                                    fs::path(r.mesh).stem().string() + ".json");
-    write_priors(file, step_priors(p));
-    return proposed[key] = file.string();
+    auto& m = meshes[key];
+    if (!m || (q.priors.empty() && !m->proposal)) {
+      auto prepared = std::make_shared<PreparedMesh>(prepare_mesh(q, q.priors.empty()));
+      if (prepared->proposal)
+        write_priors(outdir / ("proposed_priors_" + std::to_string(proposals++) + "_" +
+                               fs::path(r.mesh).stem().string() + ".json"),
+                     step_priors(*prepared->proposal));
+      m = std::move(prepared);
+    }
+    return m;
   };
 
   std::vector<Outcome> outcomes(rows.size());
@@ -149,8 +154,8 @@ int run_batch(const BatchArgs& a) {
         q.mesh_groups = r.mesh_groups;
         if (!r.mesh_units.empty()) q.mesh_units = length_unit_from_string(r.mesh_units);
         if (!r.frames.empty()) q.frames = r.frames;
-        q.priors = priors_for(r);
-        const TrialRegistration t = register_trial(q);
+        q.priors = r.priors;
+        const TrialRegistration t = register_trial(q, *mesh_for(r, q));
         write_result(r.result, t.result, t.info, t.frames);
         out.status = "done";
         out.placed = t.result.markers.size();

@@ -3,10 +3,12 @@
 // the mesh and its groups, the marker set, the priors and the marker trial; choose the frames;
 // pose the skeleton for each; register every frame and fuse them.
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "registration/mesh.hpp"
+#include "registration/mesh_priors.hpp"
 #include "registration/registrar.hpp"
 #include "registration/result_io.hpp"
 
@@ -38,8 +40,22 @@ struct TrialRegistration {
   TriMesh mesh;                      // as read
 };
 
+// What a registration reads and proposes from its mesh alone: kept, it registers many trials on
+// one mesh (a batch) without reading the mesh or proposing its priors again for each.
+struct PreparedMesh {
+  TriMesh mesh;                           // as read
+  std::vector<int> candidates;            // the vertices of the mesh groups
+  std::optional<PriorProposal> proposal;  // the mesh's priors (mesh_priors.hpp), where asked for
+};
+// Reads the request's mesh and its groups, and proposes the priors where `propose` (as a request
+// without priors needs). Throws as register_trial does for the mesh.
+PreparedMesh prepare_mesh(const RegistrationRequest& request, bool propose);
+
 // Runs the request. Throws pgm::Error for a bad option, and pgm::Error or pgm::ParseError naming
 // the file at fault for bad input.
 TrialRegistration register_trial(const RegistrationRequest& request);
+// The same on a mesh already prepared from the request's mesh, groups and units (with a proposal
+// where the request has no priors).
+TrialRegistration register_trial(const RegistrationRequest& request, const PreparedMesh& mesh);
 
 }  // namespace registration

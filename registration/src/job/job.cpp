@@ -76,14 +76,29 @@ std::string seconds(double s) {
 
 }  // namespace
 
-TrialRegistration register_trial(const RegistrationRequest& r) {
-  validate(r.options);
-  TrialRegistration out;
+PreparedMesh prepare_mesh(const RegistrationRequest& r, bool propose) {
+  PreparedMesh out;
   MeshReadOptions mesh_options;
   mesh_options.units = r.mesh_units;
   out.mesh = read_mesh(r.mesh, mesh_options);
-  const std::vector<int> candidates =
-      naming(r.mesh, [&] { return vertices_of_groups(out.mesh, r.mesh_groups); });
+  out.candidates = naming(r.mesh, [&] { return vertices_of_groups(out.mesh, r.mesh_groups); });
+  if (propose)
+    out.proposal = naming(r.mesh, [&] { return propose_priors(out.mesh, out.candidates); });
+  return out;
+}
+
+TrialRegistration register_trial(const RegistrationRequest& r) {
+  validate(r.options);
+  return register_trial(r, prepare_mesh(r, r.priors.empty()));
+}
+
+TrialRegistration register_trial(const RegistrationRequest& r, const PreparedMesh& prepared) {
+  validate(r.options);
+  if (r.priors.empty() && !prepared.proposal)
+    throw pgm::Error(r.mesh + ": no priors given and none proposed from the mesh");
+  TrialRegistration out;
+  out.mesh = prepared.mesh;
+  const std::vector<int>& candidates = prepared.candidates;
   const MarkerSet set = r.marker_set.empty() ? MarkerSet::cmu41() : MarkerSet::read(r.marker_set);
   // The trial first: a bad one is refused before any progress is said.
   const MarkerTrial trial = read_markers(r.markers);
@@ -95,8 +110,7 @@ TrialRegistration register_trial(const RegistrationRequest& r) {
   std::map<std::string, int> priors;
   RegistrationOptions options = r.options;
   if (r.priors.empty()) {
-    const PriorProposal proposal =
-        naming(r.mesh, [&] { return propose_priors(out.mesh, candidates); });
+    const PriorProposal& proposal = *prepared.proposal;
     priors = step_priors(proposal);
     if (options.bodyfit.mesh_places && options.bodyfit.places.empty())
       options.bodyfit.places =
