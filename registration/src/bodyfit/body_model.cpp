@@ -201,9 +201,9 @@ class Fitter {
     }
   }
 
-  // `about` turned (about its frame centre, the joint) by Kabsch so that the segment's markers
-  // with a trusted start land on those starts; nullopt with fewer than two such markers off the
-  // joint's line.
+  // `about` turned about its frame centre (the joint) so that the segment's markers with a
+  // trusted start land on those starts: by Kabsch where they and the joint span a plane, else by
+  // the swing that lines their mean up (its twist kept); nullopt without such markers.
   std::optional<SegmentSimilarity> held_turn(const SegmentSimilarity& about,
                                              const std::vector<int>& slots) const {
     Mat H = Mat::Zero();

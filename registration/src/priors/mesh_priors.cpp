@@ -398,7 +398,6 @@ class Landmarks {
         break;
       }
     const double elbow = kElbowShare * wrist;
-    // The upper arm's length taken as the forearm's.
     // The upper arm's axis from the rings of its middle (near the root they take in the armpit,
     // near the elbow the forearm's flesh, which a rest pose's bent arm puts in front of the
     // joint), and the elbow on that axis.
@@ -408,7 +407,7 @@ class Landmarks {
     // The forearm between its rings' centres at the elbow and at the wrist.
     const Vec c_fore = rings.centre(elbow, w), c_wrist = rings.centre(wrist, w);
     const Vec fore = (c_wrist - c_fore).normalized();
-    const Vec c_root = c_elbow - (c_wrist - c_elbow).norm() * upper;
+    const Vec c_root = c_elbow - (c_wrist - c_elbow).norm() * upper;  // as long as the forearm
     const Vec lateral = s * f_.left;
     const auto arm_vertex = [&](const Vec& centre, const Vec& u, const Vec& dir,
                                 const std::string& what) {
