@@ -61,8 +61,8 @@ TriMesh sphere(int n) {
 }  // namespace
 
 // The target is every prior within 25 mm of its landmark; the bounds here are where the
-// rules stand (README): the median, and the worst prior (a knee on a shape whose proportions the
-// height share misses, 57 mm on the old body; 21 mm at most on the median).
+// rules stand (README): the median, and the worst prior (the old body's waist markers, whose
+// crotch sits lower against its hips than the other bodies': 57 mm; 18 mm at most on the median).
 void expect_near_landmarks(const std::string& what, const std::map<std::string, double>& d) {
   std::vector<double> all;
   for (const auto& [name, m] : d) {
@@ -81,7 +81,11 @@ TEST(MeshPriors, FindTheLandmarksOnBaseObjAndItsShapes) {
   EXPECT_EQ(p.up.name(), "+Y");
   EXPECT_EQ(p.front.name(), "+Z");
   EXPECT_EQ(p.priors.size(), 41u);  // every marker of the CMU set
-  expect_near_landmarks("base.obj", distances(base().mesh.V, p, base().landmark_vertices()));
+  const auto on_base = distances(base().mesh.V, p, base().landmark_vertices());
+  expect_near_landmarks("base.obj", on_base);
+  // The 25 mm holds on base.obj itself (before the hip and knee came from the crotch and
+  // the elbow from the upper arm's axis, its elbows were 31 mm off).
+  for (const auto& [name, m] : on_base) EXPECT_LE(m, 0.025) << name;
   for (Half half : {Half::Development, Half::Test})
     for (const SubjectSpec& s : subjects(half)) {
       std::vector<std::pair<const ShapeTarget*, double>> targets;

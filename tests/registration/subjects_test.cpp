@@ -296,7 +296,7 @@ TEST(BodyFit, ACrouchKeepsTheLowerLegsOnTheirLegs) {
 
 // Truth and truth-starts give the fit the same exact starts; under truth every marker's true
 // vertex also holds the fit, under truth-starts only the 11 suite markers do. Measured on the
-// development half, frame by frame: 7.0 and 17.2 mm (rough priors and the mesh's places: 8.5):
+// development half, frame by frame: 0.0 and 17.6 mm (rough priors and the mesh's places: 7.0):
 // exact starts alone do not keep the fit on the answer, though its segments could hold it (the
 // next test).
 TEST(BodyFit, ExactStartsAloneDoNotKeepTheFitOnTheAnswer) {
@@ -327,8 +327,8 @@ TEST(BodyFit, ExactStartsAloneDoNotKeepTheFitOnTheAnswer) {
 }
 
 // The mesh's places for the 30 markers a person does not click hold the fit along the skin.
-// Measured on the development half, frame by frame: 8.5 mm with them, 14.4 mm with each moved
-// 10-30 mm (rough-atlas: a template whose rules miss), 22.3 mm without them.
+// Measured on the development half, frame by frame: 7.0 mm with them, 14.4 mm with each moved
+// 10-30 mm (rough-atlas: a template whose rules miss), 23.2 mm without them.
 TEST(BodyFit, TheMeshsPlacesForEveryMarkerHoldTheFit) {
   SKIP_WITHOUT_DATA(kRig);
   const auto shaped_median = [&](SuitePriors priors, bool places) {
