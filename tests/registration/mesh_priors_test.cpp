@@ -100,6 +100,22 @@ TEST(MeshPriors, FindTheLandmarksOnBaseObjAndItsShapes) {
     }
 }
 
+// base.obj as a whole carries MakeHuman's helper geometry (the tights below the crotch among it):
+// no body, and the error says which groups there are.
+TEST(MeshPriors, AMeshWithHelperGroupsSaysToChooseTheBody) {
+  SKIP_WITHOUT_DATA(kRig);
+  try {
+    propose_priors(base().mesh, {});
+    ADD_FAILURE() << "proposed on base.obj with its helper geometry";
+  } catch (const pgm::Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("face groups (body, "), std::string::npos) << what;
+    EXPECT_NE(what.find("only the body's group"), std::string::npos) << what;
+  }
+  // Chosen, it proposes (the test above); a group list that names every group is the whole.
+  EXPECT_THROW(propose_priors(base().mesh, vertices_of_groups(base().mesh, {})), pgm::Error);
+}
+
 TEST(MeshPriors, TheGeneratedBodyAtTwoResolutions) {
   for (int vertices : {4000, 24000}) {
     synth::BodyOptions o;

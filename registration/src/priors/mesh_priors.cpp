@@ -613,8 +613,10 @@ SignedAxis signed_axis_from_string(const std::string& text) {
   return {std::toupper(static_cast<unsigned char>(t[0])) - 'X', sign};
 }
 
-PriorProposal propose_priors(const TriMesh& mesh, const std::vector<int>& candidates,
-                             const PriorProposalOptions& options) {
+namespace {
+
+PriorProposal propose_on_body(const TriMesh& mesh, const std::vector<int>& candidates,
+                              const PriorProposalOptions& options) {
   for (int v : candidates)
     if (v < 0 || v >= mesh.num_vertices())
       throw pgm::Error("mesh priors: candidate vertex " + std::to_string(v) +
@@ -662,6 +664,28 @@ PriorProposal propose_priors(const TriMesh& mesh, const std::vector<int>& candid
         "facing " +
         out.front.name() + " with " + out.up.name() + " up");
   return out;
+}
+
+}  // namespace
+
+PriorProposal propose_priors(const TriMesh& mesh, const std::vector<int>& candidates,
+                             const PriorProposalOptions& options) {
+  try {
+    return propose_on_body(mesh, candidates, options);
+  } catch (const pgm::Error& e) {
+    // A mesh with more than the body in it (MakeHuman's base.obj carries helper geometry, the
+    // tights and skirt among it, in groups of their own) is no body as a whole.
+    if (mesh.group_names.size() < 2 ||
+        (!candidates.empty() && candidates.size() < vertices_of_groups(mesh, {}).size()))
+      throw;
+    std::string names;
+    for (std::size_t g = 0; g < mesh.group_names.size() && g < 4; ++g)
+      names += (g ? ", " : "") + mesh.group_names[g];
+    if (mesh.group_names.size() > 4) names += ", ...";
+    throw pgm::Error(std::string(e.what()) + "; the mesh has " +
+                     std::to_string(mesh.group_names.size()) + " face groups (" + names +
+                     "): perhaps only the body's group is meant");
+  }
 }
 
 const std::vector<std::string>& paper_prior_markers() {
