@@ -103,6 +103,14 @@ class Body {
   const std::vector<int>& vertices() const { return vertices_; }
   const Eigen::MatrixX3d& V() const { return V_; }
   const std::vector<Eigen::Vector3i>& faces() const { return faces_; }
+  // The median length of the body's edges (each face's first edge).
+  double median_edge() const {
+    std::vector<double> e;
+    for (const Eigen::Vector3i& f : faces_) e.push_back((V_.row(f(0)) - V_.row(f(1))).norm());
+    if (e.empty()) return 0.0;
+    std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+    return e[e.size() / 2];
+  }
   Vec at(int v) const { return V_.row(v).transpose(); }
   Vec extent() const { return hi_ - lo_; }
 
@@ -371,7 +379,9 @@ class Landmarks {
   // widen, the elbow at a share of the way there, and each marker the vertex furthest along a
   // direction across the arm there.
   void arm(int s, std::map<std::string, int>& out) const {
-    const double H = f_.height, w = 0.006 * H;
+    // Rings 1.2% of the height wide, or an edge where the mesh is coarser (base.obj decimated to
+    // under half its vertices: its wrists' rings held too few vertices, its wrist bar 56 mm off).
+    const double H = f_.height, w = std::max(0.006 * H, body_.median_edge());
     const std::string S = s > 0 ? "L" : "R";
     std::vector<char> in_arm(std::size_t(body_.V().rows()), 0);
     std::vector<int> root;
