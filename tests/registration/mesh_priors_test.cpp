@@ -112,8 +112,13 @@ TEST(MeshPriors, AMeshWithHelperGroupsSaysToChooseTheBody) {
     EXPECT_NE(what.find("face groups (body, "), std::string::npos) << what;
     EXPECT_NE(what.find("only the body's group"), std::string::npos) << what;
   }
-  // Chosen, it proposes (the test above); a group list that names every group is the whole.
-  EXPECT_THROW(propose_priors(base().mesh, vertices_of_groups(base().mesh, {})), pgm::Error);
+  // Chosen, it proposes (the test above); every vertex given as candidates is the whole, too.
+  try {
+    propose_priors(base().mesh, vertices_of_groups(base().mesh, {}));
+    ADD_FAILURE() << "proposed on all of base.obj's vertices";
+  } catch (const pgm::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("face groups"), std::string::npos) << e.what();
+  }
 }
 
 TEST(MeshPriors, TheGeneratedBodyAtTwoResolutions) {
@@ -311,7 +316,11 @@ TEST(MeshPriors, OtherVertexIdsResolutionsAndUnits) {
   expect_near_landmarks("subdivided", distances_to(finer, propose_priors(finer, {})));
   const TriMesh coarser = decimated(alone, 0.03);
   ASSERT_LT(coarser.num_vertices(), alone.num_vertices() / 2);
-  expect_near_landmarks("decimated", distances_to(coarser, propose_priors(coarser, {})));
+  const auto on_coarser = distances_to(coarser, propose_priors(coarser, {}));
+  expect_near_landmarks("decimated", on_coarser);
+  // Its arms' rings are at least an edge wide (1.2% of the height held too few vertices on it:
+  // the wrist bar came out 56 mm off); every prior is within 35 mm (31 at most).
+  for (const auto& [name, m] : on_coarser) EXPECT_LE(m, 0.035) << "decimated " << name;
 
   const auto dir = test_support::temp_dir("priors-mm");
   {

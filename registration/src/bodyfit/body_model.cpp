@@ -333,12 +333,11 @@ class Fitter {
   using PointJacobian = Eigen::Matrix<double, 3, kUnknowns>;
   PointJacobian point_jacobian(const SegmentSimilarity& m, const Vec& z) const {
     const Vec r = m.rotation * (z - m.frame_centre), v = std::exp(m.log_scale) * r;
-    Mat L;
-    for (int c = 0; c < 3; ++c) L.col(c) = m.scaled(Mat::Identity().col(c));
+    const Mat L = m.linear();
     PointJacobian J;
     J.block<3, 3>(0, 0) = -L * skew(r);
     J.block<3, 3>(0, 3) = Mat::Identity();
-    J.col(6) = m.scaled(r);
+    J.col(6) = L * r;
     J.col(7) = std::exp(m.log_stretch) * m.axis.dot(v) * m.axis;
     return J;
   }

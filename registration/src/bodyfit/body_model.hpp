@@ -72,12 +72,12 @@ struct SegmentSimilarity {
   double log_stretch = 0.0;
   Eigen::Vector3d frame_centre = Eigen::Vector3d::Zero(), template_centre = Eigen::Vector3d::Zero();
   // The linear part, after the rotation: e^log_scale (I + (e^log_stretch - 1) axis axis^T).
-  Eigen::Vector3d scaled(const Eigen::Vector3d& turned) const {
-    const Eigen::Vector3d v = std::exp(log_scale) * turned;
-    return v + (std::exp(log_stretch) - 1.0) * axis.dot(v) * axis;
+  Eigen::Matrix3d linear() const {
+    return std::exp(log_scale) *
+           (Eigen::Matrix3d::Identity() + (std::exp(log_stretch) - 1.0) * axis * axis.transpose());
   }
   Eigen::Vector3d operator()(const Eigen::Vector3d& z) const {
-    return template_centre + scaled(rotation * (z - frame_centre));
+    return template_centre + linear() * (rotation * (z - frame_centre));
   }
 };
 

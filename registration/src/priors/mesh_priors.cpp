@@ -314,6 +314,10 @@ struct Slices {
 class Landmarks {
  public:
   Landmarks(const Body& body, const Frame& f) : body_(body), f_(f), slices_{body, f} {
+    // The arms' rings 1.2% of the height wide, or an edge where the mesh is coarser (base.obj
+    // decimated to under half its vertices: its wrists' rings held too few vertices, its wrist
+    // bar 56 mm off).
+    ring_width_ = std::max(0.006 * f.height, body.median_edge());
     neck_ = slices_.neck();
     const double crotch = slices_.crotch();
     hip_ = crotch + kHipAboveCrotch;
@@ -379,9 +383,7 @@ class Landmarks {
   // widen, the elbow at a share of the way there, and each marker the vertex furthest along a
   // direction across the arm there.
   void arm(int s, std::map<std::string, int>& out) const {
-    // Rings 1.2% of the height wide, or an edge where the mesh is coarser (base.obj decimated to
-    // under half its vertices: its wrists' rings held too few vertices, its wrist bar 56 mm off).
-    const double H = f_.height, w = std::max(0.006 * H, body_.median_edge());
+    const double H = f_.height, w = ring_width_;
     const std::string S = s > 0 ? "L" : "R";
     std::vector<char> in_arm(std::size_t(body_.V().rows()), 0);
     std::vector<int> root;
@@ -540,8 +542,10 @@ class Landmarks {
   // marker's level above it.
   static constexpr double kKneeCrotchShare = 0.597;
   static constexpr double kKneeMarkerAbove = 0.0094;
-  // The hip joints' level above the crotch (MakeHuman's rig: 0.049-0.054 of the height on those
-  // bodies; the buttocks' furthest point back, used before, missed it by up to 0.008).
+  // The hip joints' level above the crotch. MakeHuman's rig has it 0.049-0.054 of the height
+  // above on those bodies; 0.056 keeps base.obj's waist and thigh landmarks (0.050-0.054 put its
+  // right thigh marker a vertex off, 31 mm). The buttocks' furthest point back, used before,
+  // missed the rig's hip by up to 0.008.
   static constexpr double kHipAboveCrotch = 0.056;
   static constexpr double kToeShare = 0.27;  // of the foot's length behind the toes' tip
   static constexpr double kMt5Share = 0.33;
@@ -602,6 +606,7 @@ class Landmarks {
   const Frame& f_;
   Slices slices_;
   double neck_ = 0.0, hip_ = 0.0, knee_ = 0.0;  // levels, fractions of the height
+  double ring_width_ = 0.0;                     // metres: the arms' rings' half width
 };
 
 }  // namespace
