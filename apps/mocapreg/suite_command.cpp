@@ -85,38 +85,52 @@ void run_method(const BaseBody& base, const SuiteArgs& args, Method method_value
       print_errors(c);
     }
   if (!args.real) return;
-  Pooled first, chosen;
+  // Against the fixed landmarks, and against the subject's own share of the way along the bone
+  // for the markers the guide places only somewhere along a segment (own_share_landmarks).
+  Pooled first, chosen, first_own, chosen_own;
   std::vector<double> spread;
-  double worst_within = 1.0;
-  std::size_t trusted = 0, trusted_in = 0;
+  double worst = 1.0, worst_own = 1.0;
+  std::size_t trusted = 0, trusted_in = 0, trusted_in_own = 0;
   for (const auto& t : run_real_trials(base, args.data, o)) {
     first.add(t.first);
     chosen.add(t.chosen);
+    first_own.add(t.first_own);
+    chosen_own.add(t.chosen_own);
     spread.insert(spread.end(), t.spread_mm.begin(), t.spread_mm.end());
-    for (const CaseErrors* c : {&t.first, &t.chosen}) {
-      worst_within = std::min(worst_within, summarise(c->errors_mm).within_50mm);
-      for (std::size_t k = 0; k < c->errors_mm.size(); ++k)
-        if (c->confidence[k] >= kTrustedConfidence) {
+    for (const CaseErrors* c : {&t.first, &t.chosen})
+      worst = std::min(worst, summarise(c->errors_mm).within_50mm);
+    for (const CaseErrors* c : {&t.first_own, &t.chosen_own})
+      worst_own = std::min(worst_own, summarise(c->errors_mm).within_50mm);
+    for (const auto& [fixed, own] : {std::pair{&t.first, &t.first_own}, {&t.chosen, &t.chosen_own}})
+      for (std::size_t k = 0; k < fixed->errors_mm.size(); ++k)
+        if (fixed->confidence[k] >= kTrustedConfidence) {
           ++trusted;
-          trusted_in += c->errors_mm[k] <= 50.0;
+          trusted_in += fixed->errors_mm[k] <= 50.0;
+          trusted_in_own += own->errors_mm[k] <= 50.0;
         }
-    }
-    if (args.per_case) {
-      Pooled one;
-      one.add(t.chosen);
-      row("  " + t.chosen.name, method, one);
-      print_errors(t.chosen);
-    }
+    if (args.per_case)
+      for (const CaseErrors* c : {&t.first, &t.first_own, &t.chosen, &t.chosen_own}) {
+        Pooled one;
+        one.add(*c);
+        row("  " + c->name + (c == &t.first_own || c == &t.chosen_own ? ", own share" : ""), method,
+            one);
+        print_errors(*c);
+      }
   }
   row("real trials, frame 0", method, first);
   row("real trials, least flexion", method, chosen);
+  row("real, frame 0, own share", method, first_own);
+  row("real, least flexion, own share", method, chosen_own);
   std::sort(spread.begin(), spread.end());
+  const auto percent = [](std::size_t n, std::size_t of) {
+    return of ? 100.0 * double(n) / double(of) : 0.0;
+  };
   std::printf(
-      "%-30s %-12s worst trial %.0f%% within 50 mm; median spread over 10 frames %.1f mm;"
-      " %zu trusted, %.0f%% of them within 50 mm\n",
-      "real trials", method.c_str(), 100.0 * worst_within,
-      spread.empty() ? 0.0 : spread[spread.size() / 2], trusted,
-      trusted ? 100.0 * double(trusted_in) / double(trusted) : 0.0);
+      "%-30s %-12s worst trial %.0f%% within 50 mm (own share %.0f%%); median spread over 10 "
+      "frames %.1f mm; %zu trusted, %.0f%% of them within 50 mm (own share %.0f%%)\n",
+      "real trials", method.c_str(), 100.0 * worst, 100.0 * worst_own,
+      spread.empty() ? 0.0 : spread[spread.size() / 2], trusted, percent(trusted_in, trusted),
+      percent(trusted_in_own, trusted));
 }
 
 }  // namespace

@@ -405,6 +405,36 @@ TEST(BodyFit, ASimilarityPerSegmentCanCarryEveryMarkerToItsLandmark) {
   EXPECT_LE(*std::max_element(errors.begin(), errors.end()), 50.0);
 }
 
+// The markers CMU's guide places only somewhere along a segment are judged, on a real trial, at
+// the subject's own share of the way along the bone: on the mesh's own shape that is the rule's
+// landmark; a thigh marker worn 8 cm further down moves its landmark 8 cm down the thigh.
+TEST(Subjects, OwnShareLandmarksFollowWhereTheSubjectWearsAMarker) {
+  SKIP_WITHOUT_DATA(kRig);
+  const auto& V = base().mesh.V;
+  const auto fixed = base().landmark_vertices();
+  const auto apart = [&](int a, int b) { return (V.row(a) - V.row(b)).norm(); };
+  SubjectFrame f = own_shape_frame({}, 7);
+  auto own = own_share_landmarks(base(), f.frame);
+  ASSERT_EQ(own.size(), fixed.size());
+  // Within a vertex: the markers stand 8-14 mm off the skin, the template's 11.
+  for (const auto& [name, v] : fixed) EXPECT_LE(apart(own.at(name), v), 0.025) << name;
+
+  MarkerFrame moved = f.frame;
+  const auto column = [&](const char* name) { return moved.positions.col(moved.find(name)); };
+  const Eigen::Vector3d down = (column("LKNE") - column("LTHI")).normalized();
+  column("LTHI") += 0.08 * down;
+  own = own_share_landmarks(base(), moved);
+  EXPECT_NEAR(apart(own.at("LTHI"), fixed.at("LTHI")), 0.08, 0.025);
+  EXPECT_LT(V(own.at("LTHI"), 1), V(fixed.at("LTHI"), 1));  // lower on the template (+Y up)
+  EXPECT_LE(apart(own.at("RTHI"), fixed.at("RTHI")), 0.025);
+
+  // Without the knee marker the thigh and shin markers keep the rule's landmarks.
+  moved.valid[std::size_t(moved.find("LKNE"))] = 0;
+  own = own_share_landmarks(base(), moved);
+  EXPECT_EQ(own.at("LTHI"), fixed.at("LTHI"));
+  EXPECT_EQ(own.at("LSHN"), fixed.at("LSHN"));
+}
+
 // A real CMU subject is another person than base.obj and placed the markers by hand: the
 // default method puts most markers near their landmarks, one vertex per marker over the trial,
 // and what it trusts is right.
@@ -424,6 +454,8 @@ TEST(BodyFit, PlacesARealTrialNearItsLandmarks) {
   // ten frames (before the landmarks were re-read off CMU's trials: 85%; before the mesh's places
   // held every marker: 63% and 27 mm).
   EXPECT_GE(summarise(t.chosen.errors_mm).within_50mm, 0.9);
+  // Against the subject's own shares for the markers worn somewhere along a segment: 100%.
+  EXPECT_GE(summarise(t.chosen_own.errors_mm).within_50mm, 0.95);
   EXPECT_LE(median(t.spread_mm), 15.0);
   std::size_t trusted = 0, trusted_near = 0, some_confidence = 0;
   for (const CaseErrors* c : {&t.first, &t.chosen})

@@ -137,9 +137,21 @@ SuiteReport run_subject_suite(const BaseBody& base, const SuiteOptions& options)
 struct RealTrialReport {
   std::string trial;         // file name
   CaseErrors first, chosen;  // frame 0, and the least-flexion frame
+  // The same frames against own_share_landmarks.
+  CaseErrors first_own, chosen_own;
   std::size_t chosen_frame = 0;
   std::vector<double> spread_mm;  // per marker: median distance to its medoid vertex
 };
+// A real frame's landmarks: base.landmark_vertices(), except for the markers CMU's guide places
+// only somewhere along a segment ("lateral thigh": THI, SHN, UPA, FRM). CMU's subjects wear those
+// at heights of their own (02_05's right thigh marker 52% of the way from the hip to the knee, the
+// rule's landmark at 32%), so each is moved along the template's bone to the frame's own share
+// of the way between the segment's ends: the hip centre from the waist markers (Harrington), the
+// knee, ankle, shoulder and elbow markers and the wrist bar's midpoint, measured from the frame's
+// markers alone (not from a registration) and on the template from the landmarks. The share is
+// kept within 5-95%; a marker whose ends are missing keeps its landmark.
+std::map<std::string, int> own_share_landmarks(const BaseBody& base, const MarkerFrame& frame);
+
 std::vector<RealTrialReport> run_real_trials(const BaseBody& base,
                                              const std::filesystem::path& data_dir,
                                              const SuiteOptions& options);

@@ -154,12 +154,15 @@ std::vector<RealTrialReport> run_real_trials(const BaseBody& base,
       Registration r = reg.run(trial.frame(frame));
       return std::pair{r, since(t0)};
     };
-    const auto [first, first_s] = run(0);
-    t.first = score(t.trial + "/frame 0", first, truth, base.mesh.V, first_s);
+    const auto scored = [&](std::size_t frame, CaseErrors& fixed, CaseErrors& own) {
+      const auto [r, seconds] = run(frame);
+      const std::string name = t.trial + "/frame " + std::to_string(frame);
+      fixed = score(name, r, truth, base.mesh.V, seconds);
+      own = score(name, r, own_share_landmarks(base, trial.frame(frame)), base.mesh.V, seconds);
+    };
+    scored(0, t.first, t.first_own);
     t.chosen_frame = least_flexion_frame(trial, reg.marker_set());
-    const auto [chosen, chosen_s] = run(t.chosen_frame);
-    t.chosen = score(t.trial + "/frame " + std::to_string(t.chosen_frame), chosen, truth,
-                     base.mesh.V, chosen_s);
+    scored(t.chosen_frame, t.chosen, t.chosen_own);
     std::vector<Registration> spread_frames;
     const std::size_t n = trial.num_frames();
     for (std::size_t k = 0; k < 10; ++k) spread_frames.push_back(run(k * (n - 1) / 9).first);
