@@ -129,17 +129,17 @@ TEST(MeshPriors, TheGeneratedBodyAtTwoResolutions) {
     const PriorProposal p = propose_priors(b.mesh, {});
     EXPECT_EQ(p.up.name(), "+Y");
     EXPECT_EQ(p.front.name(), "+Z");
-    // The generator puts its markers by its own rules, not base.obj's landmarks: a looser bound,
-    // and looser still on the limbs, whose markers it puts at other shares of its bones and
-    // round them (its UPA 5-10 cm from where base.obj's rule puts it, its elbow 4-8 cm).
+    // The generator puts its markers by rules of its own body (a T-pose), not base.obj's
+    // landmarks: a looser bound, and for the back of the hand, which it puts at a fixed point,
+    // looser still (37-52 mm). Measured: the arms' markers 0-25 mm (before the arm's lateral
+    // side was swung with the arm, which a T-pose's arm left undefined: 60-110 mm).
     const auto d = distances(b.mesh.V, p, b.marker_vertex);
     EXPECT_EQ(d.size(), 41u);
-    for (const auto& [name, m] : d) {
-      const bool limb =
-          name.size() == 4 &&
-          std::string("UPA ELB FRM FIN SHN").find(name.substr(1)) != std::string::npos;
-      EXPECT_LE(m, limb ? 0.11 : 0.05) << vertices << " " << name << "; all: " << listing(d);
-    }
+    for (const auto& [name, m] : d)
+      EXPECT_LE(m, name.ends_with("FIN") ? 0.06 : 0.05)
+          << vertices << " " << name << "; all: " << listing(d);
+    for (const char* arm : {"LUPA", "RUPA", "LELB", "RELB", "LFRM", "RFRM"})
+      EXPECT_LE(d.at(arm), 0.03) << vertices << " " << arm << "; all: " << listing(d);
   }
 }
 

@@ -261,7 +261,7 @@ TEST(SynthBody, MarkersAtTheirLandmarks) {
     EXPECT_GT(marker(b, s + "WRA").z(), marker(b, s + "WRB").z());  // thumbs forward
   }
   // The deliberately asymmetric markers are at other heights than their twins.
-  EXPECT_GT(std::abs(std::abs(marker(b, "RUPA").x()) - marker(b, "LUPA").x()), 0.03);
+  EXPECT_GT(std::abs(std::abs(marker(b, "RUPA").x()) - marker(b, "LUPA").x()), 0.025);
   EXPECT_GT(std::abs(marker(b, "RSHN").y() - marker(b, "LSHN").y()), 0.03);
 }
 

@@ -421,14 +421,21 @@ class Landmarks {
     const Vec fore = (c_wrist - c_fore).normalized();
     const Vec c_root = c_elbow - (c_wrist - c_elbow).norm() * upper;  // as long as the forearm
     const Vec lateral = s * f_.left;
+    // The arm's lateral side: the body's, swung with the arm from hanging down to where it
+    // points (the same as the body's lateral made square to an A-pose's arm; in a T-pose, where
+    // that is undefined, the top of the arm).
+    const auto lateral_of = [&](const Vec& axis) {
+      return Vec(Eigen::Quaterniond::FromTwoVectors(-f_.up, axis) * lateral);
+    };
     const auto arm_vertex = [&](const Vec& centre, const Vec& u, const Vec& dir,
                                 const std::string& what) {
       return on_section(centre, u, dir, in_arm, what);
     };
-    out[S + "UPA"] = arm_vertex(c_root + (s > 0 ? 0.5 : 0.4) * (c_elbow - c_root), upper, lateral,
-                                S + "UPA (lateral upper arm)");
-    out[S + "ELB"] = arm_vertex(c_elbow, upper, lateral, S + "ELB (lateral epicondyle)");
-    out[S + "FRM"] = arm_vertex(0.5 * (c_fore + c_wrist), fore, lateral, S + "FRM (forearm)");
+    out[S + "UPA"] = arm_vertex(c_root + (s > 0 ? 0.5 : 0.4) * (c_elbow - c_root), upper,
+                                lateral_of(upper), S + "UPA (lateral upper arm)");
+    out[S + "ELB"] = arm_vertex(c_elbow, upper, lateral_of(upper), S + "ELB (lateral epicondyle)");
+    out[S + "FRM"] =
+        arm_vertex(0.5 * (c_fore + c_wrist), fore, lateral_of(fore), S + "FRM (forearm)");
     // Thumb to little finger: the wrist's widest direction across the arm, thumb to the front.
     const std::vector<int> ring = rings.ring(wrist, w);
     Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();

@@ -204,7 +204,7 @@ std::vector<Landmark> landmarks(const Joints& j) {
       {"BHD", head_centre, {0.72, -0.45, -0.6}},
       {"SHO", j.shoulder, {0.1, 1.0, 0.0}},
       {"ELB", j.elbow, {0.0, 1.0, 0.0}},  // lateral epicondyle: on the flexion axis
-      {"FRM", along(j.elbow, j.wrist, 0.55), {0.0, 0.6, 0.8}},
+      {"FRM", along(j.elbow, j.wrist, 0.5), {0.0, 1.0, 0.0}},
       {"WRA", j.wrist, {0.0, 0.3, 1.0}},   // thumb side (palms down, thumbs forward)
       {"WRB", j.wrist, {0.0, 0.3, -1.0}},  // little-finger side
       {"FIN", {0.765, 1.392, -0.005}, {0.0, 1.0, 0.0}},
@@ -225,8 +225,8 @@ std::vector<Landmark> landmarks(const Joints& j) {
   // trials) and the midline.
   const Vector3d rshoulder = mirror(j.shoulder), relbow = mirror(j.elbow);
   const Vector3d rhip = mirror(j.hip), rknee = mirror(j.knee), rankle = mirror(j.ankle);
-  out.push_back({"LUPA", along(j.shoulder, j.elbow, 0.45), Vector3d(0, 1, -0.3).normalized()});
-  out.push_back({"RUPA", along(rshoulder, relbow, 0.62), Vector3d(0, 1, -0.3).normalized()});
+  out.push_back({"LUPA", along(j.shoulder, j.elbow, 0.5), Vector3d(0, 1, 0)});
+  out.push_back({"RUPA", along(rshoulder, relbow, 0.4), Vector3d(0, 1, 0)});
   out.push_back({"LTHI", along(j.hip, j.knee, 0.6), Vector3d(1, 0, 0.15).normalized()});
   out.push_back({"RTHI", along(rhip, rknee, 0.325), Vector3d(-1, 0, 0.15).normalized()});
   out.push_back({"LSHN", along(j.knee, j.ankle, 0.5), Vector3d(0.97, 0, 0.26).normalized()});
