@@ -186,6 +186,13 @@ TEST(MeshPriors, AZUpMeshGivesTheSameVertices) {
 
 TEST(MeshPriors, WhatIsNoStandingBodyIsAClearError) {
   EXPECT_NE(error_of(sphere(30)).find("not a standing humanoid"), std::string::npos);
+  // A body read in the wrong length unit (ten times too tall, or a tenth) is named as such.
+  for (double times : {10.0, 0.1}) {
+    TriMesh scaled = demo_body().mesh;
+    scaled.V *= times;
+    EXPECT_NE(error_of(scaled).find("check the mesh's length unit"), std::string::npos)
+        << error_of(scaled);
+  }
   // Lying along X: refused unless the up axis is given.
   const Eigen::Matrix3d lie =
       Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();  // +Y to +X

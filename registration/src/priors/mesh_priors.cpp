@@ -14,6 +14,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <sstream>
 
 #include "limb_rings.hpp"
 #include "pgm/error.hpp"
@@ -666,6 +667,16 @@ PriorProposal propose_on_body(const TriMesh& mesh, const std::vector<int>& candi
   }
   f.height = top - f.floor;
   out.height = f.height;
+  // The rules' sections and search radii are in metres: a mesh read in the wrong length unit
+  // (base.obj, in decimetres, read as metres: 16.7 m) is no person, whatever its shape.
+  if (!(f.height >= 0.5 && f.height <= 3.0)) {
+    std::ostringstream what;
+    what.precision(3);
+    what << "mesh priors: the mesh is " << f.height << " m tall along " << out.up.name()
+         << ", and the proposals are for a standing person 0.5-3 m tall: check the mesh's "
+            "length unit (--mesh-units)";
+    throw pgm::Error(what.str());
+  }
   // The mid-line: the lateral centre of the torso at the chest's height.
   double sum = 0.0;
   int n = 0;
