@@ -435,6 +435,40 @@ TEST(Subjects, OwnShareLandmarksFollowWhereTheSubjectWearsAMarker) {
   EXPECT_EQ(own.at("LSHN"), fixed.at("LSHN"));
 }
 
+// The own-share landmarks against the truth where it is known: the development half's shaped
+// subjects, standing, walking and reaching (in a crouch the hip centre from the waist markers is
+// 5-7 cm off). Measured: median 0, max 46 mm (dev-male's LSHN; its LTHI vertex sits at 52% of
+// the way from the hip to the knee marker, base.obj's at 59%).
+TEST(Subjects, OwnShareLandmarksAreNearTheTruthOnShapedSubjects) {
+  SKIP_WITHOUT_DATA(kRig);
+  const auto& V = base().mesh.V;
+  std::vector<double> errors;
+  const auto shapes = subjects(Half::Development);
+  for (std::size_t s = 0; s < shapes.size(); ++s) {
+    std::vector<std::pair<const ShapeTarget*, double>> targets;
+    for (const auto& [stem, w] : shapes[s].targets)
+      targets.emplace_back(&base().targets.at(stem), w);
+    const Eigen::MatrixX3d shaped = apply_targets(V, targets);
+    MarkerPlacement placement;
+    placement.seed = 5u + unsigned(s);
+    const auto all_poses = poses(Half::Development);
+    for (std::size_t p = 0; p < all_poses.size(); ++p) {
+      if (all_poses[p].name == "crouch") continue;
+      const SubjectFrame f =
+          place_markers(pose_body(shaped, base().rig, all_poses[p].pose), base().body_faces,
+                        base().landmarks, placement, unsigned(p + 1));
+      const auto own = own_share_landmarks(base(), f.frame);
+      for (const char* side : {"L", "R"})
+        for (const char* marker : {"THI", "SHN", "UPA", "FRM"})
+          if (const auto it = f.truth.find(std::string(side) + marker); it != f.truth.end())
+            errors.push_back((V.row(own.at(it->first)) - V.row(it->second)).norm());
+    }
+  }
+  ASSERT_GT(errors.size(), 80u);
+  EXPECT_EQ(median(errors), 0.0);
+  EXPECT_LE(*std::max_element(errors.begin(), errors.end()), 0.05);
+}
+
 // A real CMU subject is another person than base.obj and placed the markers by hand: the
 // default method puts most markers near their landmarks, one vertex per marker over the trial,
 // and what it trusts is right.

@@ -149,7 +149,10 @@ struct RealTrialReport {
 // of the way between the segment's ends: the hip centre from the waist markers (Harrington), the
 // knee, ankle, shoulder and elbow markers and the wrist bar's midpoint, measured from the frame's
 // markers alone (not from a registration) and on the template from the landmarks. The share is
-// kept within 5-95%; a marker whose ends are missing keeps its landmark.
+// kept within 5-95%; a marker whose ends are missing keeps its landmark. A proxy, not a truth:
+// on the development half's shaped subjects, standing to reaching, it lies within 46 mm of the
+// true vertex (median 0); in a crouch, where the hip centre from the waist markers is 5-7 cm
+// off, up to 77 mm.
 std::map<std::string, int> own_share_landmarks(const BaseBody& base, const MarkerFrame& frame);
 
 std::vector<RealTrialReport> run_real_trials(const BaseBody& base,
