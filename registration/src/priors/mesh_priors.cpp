@@ -422,11 +422,14 @@ class Landmarks {
     const Vec fore = (c_wrist - c_fore).normalized();
     const Vec c_root = c_elbow - (c_wrist - c_elbow).norm() * upper;  // as long as the forearm
     const Vec lateral = s * f_.left;
-    // The arm's lateral side: the body's, swung with the arm from hanging down to where it
-    // points (the same as the body's lateral made square to an A-pose's arm; in a T-pose, where
-    // that is undefined, the top of the arm).
+    // The arm's lateral side: the body's made square to the arm (as the landmark rules have
+    // it), or where the arm points within 30 degrees of the body's lateral (a T-pose), which
+    // leaves that undefined, the body's swung with the arm from hanging down (the top of the
+    // arm; the same as the other in the frontal plane).
     const auto lateral_of = [&](const Vec& axis) {
-      return Vec(Eigen::Quaterniond::FromTwoVectors(-f_.up, axis) * lateral);
+      const Vec square = lateral - lateral.dot(axis) * axis;
+      return square.norm() >= 0.5 ? square
+                                  : Vec(Eigen::Quaterniond::FromTwoVectors(-f_.up, axis) * lateral);
     };
     const auto arm_vertex = [&](const Vec& centre, const Vec& u, const Vec& dir,
                                 const std::string& what) {
