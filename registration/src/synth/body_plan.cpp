@@ -190,6 +190,10 @@ std::vector<SkinSpec> skin_specs(const Joints& j) {
   };
 }
 
+// The canonical body's height, soles to the top of the head (make_body scales it to the
+// options' height).
+constexpr double kHeight = 1.75;
+
 std::vector<Landmark> landmarks(const Joints& j) {
   const Vector3d head_centre{0.0, 1.655, 0.012};
   auto along = [](const Vector3d& a, const Vector3d& b, double t) { return a + t * (b - a); };
@@ -212,7 +216,7 @@ std::vector<Landmark> landmarks(const Joints& j) {
       {"BWT", {0.06, 1.00, 0.0}, {0.2, 0.0, -1.0}},
       {"KNE", j.knee, {1.0, 0.0, 0.0}},  // lateral epicondyle: on the knee's flexion axis
       {"ANK", j.ankle, {1.0, 0.0, 0.0}},
-      {"HEE", {0.10, 0.045, 0.0}, {0.0, 0.0, -1.0}},
+      {"HEE", {0.10, 0.035 * kHeight, 0.0}, {0.0, 0.0, -1.0}},  // level with the toe marker
       {"TOE", {0.097, 0.02, 0.14}, {0.0, 1.0, 0.0}},
       {"MT5", {0.11, 0.02, 0.12}, {1.0, 0.3, 0.0}},
   };
@@ -231,11 +235,15 @@ std::vector<Landmark> landmarks(const Joints& j) {
   out.push_back({"RTHI", along(rhip, rknee, 0.325), Vector3d(-1, 0, 0.15).normalized()});
   out.push_back({"LSHN", along(j.knee, j.ankle, 0.5), Vector3d(0.97, 0, 0.26).normalized()});
   out.push_back({"RSHN", along(rknee, rankle, 0.35), Vector3d(-0.97, 0, 0.26).normalized()});
+  // The trunk's midline and the scapula by the landmark rules' shares of the height (the
+  // xiphoid 0.09 of it below the jugular notch, T10 at 0.715, the scapula marker 0.055 out at
+  // 0.775).
+  const double clavicle = 1.41;
   out.push_back({"C7", {0.0, 1.47, 0.0}, {0.0, 0.0, -1.0}});
-  out.push_back({"T10", {0.0, 1.22, 0.0}, {0.0, 0.0, -1.0}});
-  out.push_back({"CLAV", {0.0, 1.41, 0.0}, {0.0, 0.0, 1.0}});
-  out.push_back({"STRN", {0.0, 1.22, 0.0}, {0.0, 0.0, 1.0}});
-  out.push_back({"RBAC", {-0.09, 1.33, 0.0}, Vector3d(-0.2, 0.0, -1.0).normalized()});
+  out.push_back({"T10", {0.0, 0.715 * kHeight, 0.0}, {0.0, 0.0, -1.0}});
+  out.push_back({"CLAV", {0.0, clavicle, 0.0}, {0.0, 0.0, 1.0}});
+  out.push_back({"STRN", {0.0, clavicle - 0.09 * kHeight, 0.0}, {0.0, 0.0, 1.0}});
+  out.push_back({"RBAC", {-0.055 * kHeight, 0.775 * kHeight, 0.0}, {0.0, 0.0, -1.0}});
   return out;
 }
 
