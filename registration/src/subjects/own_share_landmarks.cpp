@@ -33,11 +33,8 @@ using Lookup = std::function<const Vec*(const std::string&)>;
 
 std::optional<Vec> bone_end(const std::array<const char*, 2>& end, const std::string& side,
                             const Lookup& at) {
-  if (std::string(end[0]) == "hip") {
-    const auto hip =
-        detail::hip_from_waist(at("LFWT"), at("RFWT"), at("LBWT"), at("RBWT"), side == "L");
-    return hip;
-  }
+  if (std::string(end[0]) == "hip")
+    return detail::hip_from_waist(at("LFWT"), at("RFWT"), at("LBWT"), at("RBWT"), side == "L");
   const Vec* a = at(side + end[0]);
   if (!a) return std::nullopt;
   if (!end[1]) return *a;
