@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -89,9 +90,10 @@ int run_batch(const BatchArgs& a) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::mutex lock;  // the log, and the meshes shared by rows
-  // Mesh, units, groups -> the mesh read (and its priors proposed) once for every row on it.
+  // Mesh, units, groups -> the mesh read (and proposed from) once for every row on it, and
+  // whether its proposed priors are in OUTDIR yet.
   std::map<std::string, std::shared_ptr<const PreparedMesh>> meshes;
-  std::size_t proposals = 0;
+  std::set<std::string> written;
   ProgressLine progress("mocapreg batch: ");
   std::size_t finished = 0;
   // A row's end: its line (an error stays on the screen), rows left and the time they need.
@@ -114,20 +116,22 @@ int run_batch(const BatchArgs& a) {
               " s left";
     progress.update(line);
   };
-  // A row's mesh, read once for every row on it; for a row without priors also proposed once,
-  // and the proposed priors kept in OUTDIR.
+  // A row's mesh, read and proposed from once for every row on it; for a row without priors the
+  // proposed priors are kept in OUTDIR.
   const auto mesh_for = [&](const Row& r, const RegistrationRequest& q) {
     std::string key = r.mesh + "|" + r.mesh_units;
     for (const auto& g : r.mesh_groups) key += "|" + g;
     std::lock_guard<std::mutex> hold(lock);
     auto& m = meshes[key];
-    if (!m || (q.priors.empty() && !m->proposal)) {
-      auto prepared = std::make_shared<PreparedMesh>(prepare_mesh(q, q.priors.empty()));
-      if (prepared->proposal)
-        write_priors(outdir / ("proposed_priors_" + std::to_string(proposals++) + "_" +
-                               fs::path(r.mesh).stem().string() + ".json"),
-                     step_priors(*prepared->proposal));
-      m = std::move(prepared);
+    // Prepared again only where a row without priors needs the proposal that an earlier row's
+    // options did not ask for.
+    if (!m || (q.priors.empty() && !m->proposal && m->no_proposal.empty()))
+      m = std::make_shared<const PreparedMesh>(prepare_mesh(q));
+    if (q.priors.empty() && m->proposal && !written.count(key)) {
+      write_priors(outdir / ("proposed_priors_" + std::to_string(written.size()) + "_" +
+                             fs::path(r.mesh).stem().string() + ".json"),
+                   step_priors(*m->proposal));
+      written.insert(key);
     }
     return m;
   };

@@ -37,6 +37,11 @@ void validate(const RegistrationOptions& options) {
   validate(options.bodyfit);
 }
 
+bool wants_mesh_places(const RegistrationOptions& options) {
+  const bool may_fit = options.method == Method::Auto || options.method == Method::BodyFit;
+  return may_fit && options.bodyfit.mesh_places && options.bodyfit.places.empty();
+}
+
 Registrar::Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet set,
                      std::map<std::string, int> priors, RegistrationOptions options)
     : surface_(mesh, std::move(candidates)), set_(std::move(set)), options_(std::move(options)) {
@@ -44,8 +49,7 @@ Registrar::Registrar(const TriMesh& mesh, std::vector<int> candidates, MarkerSet
   priors_ = first_step_priors(priors, set_, surface_);
   // The body fit's places from the mesh, for the markers the priors do not name.
   std::map<std::string, int> places = options_.bodyfit.places;
-  const bool may_fit = options_.method == Method::Auto || options_.method == Method::BodyFit;
-  if (places.empty() && options_.bodyfit.mesh_places && may_fit) {
+  if (wants_mesh_places(options_)) {
     const CompletedPriors completed =
         complete_priors(mesh, surface_.candidates(), priors, set_.markers());
     places = completed.added;

@@ -41,21 +41,26 @@ struct TrialRegistration {
 };
 
 // What a registration reads and proposes from its mesh alone: kept, it registers many trials on
-// one mesh (a batch) without reading the mesh or proposing its priors again for each.
+// one mesh (a batch) without reading the mesh or proposing from it again for each.
 struct PreparedMesh {
-  TriMesh mesh;                           // as read
-  std::vector<int> candidates;            // the vertices of the mesh groups
-  std::optional<PriorProposal> proposal;  // the mesh's priors (mesh_priors.hpp), where asked for
+  TriMesh mesh;                 // as read
+  std::vector<int> candidates;  // the vertices of the mesh groups
+  // The mesh's proposal (mesh_priors.hpp), where the request needs one: for the priors it lacks,
+  // or for the body fit's places. Where one was needed for places only and the mesh gave none,
+  // `no_proposal` says why.
+  std::optional<PriorProposal> proposal;
+  std::string no_proposal;
 };
-// Reads the request's mesh and its groups, and proposes the priors where `propose` (as a request
-// without priors needs). Throws as register_trial does for the mesh.
-PreparedMesh prepare_mesh(const RegistrationRequest& request, bool propose);
+// Reads the request's mesh and its groups, and proposes from it where the request needs that.
+// Throws as register_trial does for the mesh (a request without priors: for the proposal too).
+PreparedMesh prepare_mesh(const RegistrationRequest& request);
 
 // Runs the request. Throws pgm::Error for a bad option, and pgm::Error or pgm::ParseError naming
 // the file at fault for bad input.
 TrialRegistration register_trial(const RegistrationRequest& request);
-// The same on a mesh already prepared from the request's mesh, groups and units (with a proposal
-// where the request has no priors).
+// The same on a mesh already prepared from the request's mesh, groups and units (prepare_mesh of
+// this request or of one with the same mesh and method options). Throws pgm::Error where the
+// request has no priors and the prepared mesh no proposal.
 TrialRegistration register_trial(const RegistrationRequest& request, const PreparedMesh& mesh);
 
 }  // namespace registration

@@ -29,6 +29,8 @@ struct RegistrationOptions {
 };
 // Throws pgm::Error for a bad option of either method.
 void validate(const RegistrationOptions& options);
+// Whether the body fit may run and should take its places from the mesh's proposals (none given).
+bool wants_mesh_places(const RegistrationOptions& options);
 
 class Registrar {
  public:

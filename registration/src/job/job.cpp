@@ -76,26 +76,34 @@ std::string seconds(double s) {
 
 }  // namespace
 
-PreparedMesh prepare_mesh(const RegistrationRequest& r, bool propose) {
+PreparedMesh prepare_mesh(const RegistrationRequest& r) {
   PreparedMesh out;
   MeshReadOptions mesh_options;
   mesh_options.units = r.mesh_units;
   out.mesh = read_mesh(r.mesh, mesh_options);
   out.candidates = naming(r.mesh, [&] { return vertices_of_groups(out.mesh, r.mesh_groups); });
-  if (propose)
+  if (r.priors.empty()) {
     out.proposal = naming(r.mesh, [&] { return propose_priors(out.mesh, out.candidates); });
+  } else if (wants_mesh_places(r.options)) {
+    try {  // places are a help, not a need: a mesh the rules do not read goes without
+      out.proposal = propose_priors(out.mesh, out.candidates);
+    } catch (const pgm::Error& e) {
+      out.no_proposal = std::string("priors from the mesh: none (") + e.what() + ")";
+    }
+  }
   return out;
 }
 
 TrialRegistration register_trial(const RegistrationRequest& r) {
-  validate(r.options);
-  return register_trial(r, prepare_mesh(r, r.priors.empty()));
+  validate(r.options);  // before the mesh is read
+  return register_trial(r, prepare_mesh(r));
 }
 
 TrialRegistration register_trial(const RegistrationRequest& r, const PreparedMesh& prepared) {
   validate(r.options);
   if (r.priors.empty() && !prepared.proposal)
-    throw pgm::Error(r.mesh + ": no priors given and none proposed from the mesh");
+    throw pgm::Error(r.mesh + ": no priors given and none proposed from the mesh" +
+                     (prepared.no_proposal.empty() ? "" : " (" + prepared.no_proposal + ")"));
   TrialRegistration out;
   out.mesh = prepared.mesh;
   const std::vector<int>& candidates = prepared.candidates;
@@ -105,26 +113,32 @@ TrialRegistration register_trial(const RegistrationRequest& r, const PreparedMes
   const std::vector<std::size_t> frames = chosen_frames(r, trial, set);
   const std::vector<std::optional<BoneRotations>> bones = frame_bones(r, frames);
   // Without a priors file, the priors the mesh itself suggests (mesh_priors.hpp).
-  // Its proposals for the other markers are the body fit's places, from the same proposal (the
-  // Registrar would propose them again).
-  std::map<std::string, int> priors;
+  const std::map<std::string, int> priors =
+      r.priors.empty() ? step_priors(*prepared.proposal) : read_priors(r.priors);
+  // The body fit's places from the prepared proposal, decided here so that the Registrar does not
+  // propose again (a batch prepares each mesh once); said once the Registrar has taken the priors.
   RegistrationOptions options = r.options;
-  if (r.priors.empty()) {
-    const PriorProposal& proposal = *prepared.proposal;
-    priors = step_priors(proposal);
-    if (options.bodyfit.mesh_places && options.bodyfit.places.empty())
-      options.bodyfit.places =
-          complete_priors_from(out.mesh, proposal, priors, set.markers()).added;
-    if (r.options.progress)
-      r.options.progress("no --priors: the paper's " + std::to_string(priors.size()) +
-                         " proposed from the mesh (mocapreg priors), and " +
-                         std::to_string(options.bodyfit.places.size()) + " places");
-  } else {
-    priors = read_priors(r.priors);
+  std::string places_note;
+  if (wants_mesh_places(options) && (prepared.proposal || !prepared.no_proposal.empty())) {
+    const CompletedPriors completed =
+        prepared.proposal
+            ? complete_priors_from(out.mesh, *prepared.proposal, priors, set.markers())
+            : CompletedPriors{{}, prepared.no_proposal};
+    options.bodyfit.places = completed.added;
+    options.bodyfit.mesh_places = !completed.added.empty();
+    places_note = r.priors.empty() ? ", and " + std::to_string(completed.added.size()) + " places"
+                                   : completed.note;
   }
   const std::string priors_source = r.priors.empty() ? r.mesh + " (proposed priors)" : r.priors;
   const Registrar registrar =
       naming(priors_source, [&] { return Registrar(out.mesh, candidates, set, priors, options); });
+  if (r.options.progress) {
+    if (r.priors.empty())
+      r.options.progress("no --priors: the paper's " + std::to_string(priors.size()) +
+                         " proposed from the mesh (mocapreg priors)" + places_note);
+    else if (!places_note.empty())
+      r.options.progress(places_note);
+  }
   std::vector<Registration> results;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < frames.size(); ++i) {
