@@ -88,10 +88,8 @@ TEST(MeshPriors, FindTheLandmarksOnBaseObjAndItsShapes) {
   for (const auto& [name, m] : on_base) EXPECT_LE(m, 0.025) << name;
   for (Half half : {Half::Development, Half::Test})
     for (const SubjectSpec& s : subjects(half)) {
-      std::vector<std::pair<const ShapeTarget*, double>> targets;
-      for (const auto& [stem, w] : s.targets) targets.push_back({&base().targets.at(stem), w});
       TriMesh shaped = base().mesh;
-      shaped.V = apply_targets(base().mesh.V, targets);
+      shaped.V = shaped_vertices(base(), s);
       std::map<std::string, int> truth;
       for (const Landmark& l : cmu41_landmarks(shaped.V, base().body, base().rig))
         truth[l.marker] = l.vertex;

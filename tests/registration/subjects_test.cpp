@@ -267,8 +267,9 @@ TEST(BodyFit, PlacesTheMeshsOwnRestPoseFromRoughPriors) {
 // A deep crouch bends the thighs 90 degrees and more at the hip. The body fit once started a
 // leg folded onto the waist (the development half's right feet 16-41 cm off) and split the hip
 // bend between the thighs and a pelvis tilted with them; every marker below the knee now stays
-// within 50 mm (the knees themselves, whose front-waist markers MakeHuman's skinning drags onto
-// the thighs, are up to 95 mm off).
+// within 50 mm (the knees themselves are up to 95 mm off: MakeHuman's skinning bends the
+// front-waist skin with the lumbar spine, and the hip centre from the waist markers lies 5-9 cm
+// in front of the rig's hip, which the hip bend turns along the thigh).
 TEST(BodyFit, ACrouchKeepsTheLowerLegsOnTheirLegs) {
   SKIP_WITHOUT_DATA(kRig);
   const auto pose_list = poses(Half::Development);
@@ -277,13 +278,10 @@ TEST(BodyFit, ACrouchKeepsTheLowerLegsOnTheirLegs) {
   ASSERT_NE(crouch, pose_list.end());
   const auto subject_list = subjects(Half::Development);
   for (std::size_t s = 0; s < subject_list.size(); ++s) {
-    std::vector<std::pair<const ShapeTarget*, double>> targets;
-    for (const auto& [stem, w] : subject_list[s].targets)
-      targets.emplace_back(&base().targets.at(stem), w);
     MarkerPlacement placement;
     placement.seed = 1000u + unsigned(s);
     const SubjectFrame f =
-        place_markers(pose_body(apply_targets(base().mesh.V, targets), base().rig, crouch->pose),
+        place_markers(pose_body(shaped_vertices(base(), subject_list[s]), base().rig, crouch->pose),
                       base().body_faces, base().landmarks, placement, 5);
     for (const PlacedMarker& m : body_fit().run(f.frame).markers) {
       if (std::string("SHN ANK HEE TOE MT5").find(m.name.substr(1)) == std::string::npos) continue;
@@ -364,9 +362,7 @@ TEST(BodyFit, ASimilarityPerSegmentCanCarryEveryMarkerToItsLandmark) {
   placement.max_missing = 0;
   std::vector<double> errors;
   for (const SubjectSpec& s : subjects(Half::Development)) {
-    std::vector<std::pair<const ShapeTarget*, double>> targets;
-    for (const auto& [stem, w] : s.targets) targets.push_back({&b.targets.at(stem), w});
-    const Eigen::MatrixX3d shaped = apply_targets(b.mesh.V, targets);
+    const Eigen::MatrixX3d shaped = shaped_vertices(b, s);
     for (const PoseSpec& pose : poses(Half::Development)) {
       const SubjectFrame f = place_markers(pose_body(shaped, b.rig, pose.pose), b.body_faces,
                                            b.landmarks, placement, 5);
@@ -437,7 +433,7 @@ TEST(Subjects, OwnShareLandmarksFollowWhereTheSubjectWearsAMarker) {
 
 // The own-share landmarks against the truth where it is known: the development half's shaped
 // subjects, standing, walking and reaching (in a crouch the hip centre from the waist markers is
-// 5-7 cm off). Measured: median 0, max 46 mm (dev-male's LSHN; its LTHI vertex sits at 52% of
+// 5-8 cm off). Measured: median 0, max 46 mm (dev-male's LSHN; its LTHI vertex sits at 52% of
 // the way from the hip to the knee marker, base.obj's at 59%).
 TEST(Subjects, OwnShareLandmarksAreNearTheTruthOnShapedSubjects) {
   SKIP_WITHOUT_DATA(kRig);
@@ -445,10 +441,7 @@ TEST(Subjects, OwnShareLandmarksAreNearTheTruthOnShapedSubjects) {
   std::vector<double> errors;
   const auto shapes = subjects(Half::Development);
   for (std::size_t s = 0; s < shapes.size(); ++s) {
-    std::vector<std::pair<const ShapeTarget*, double>> targets;
-    for (const auto& [stem, w] : shapes[s].targets)
-      targets.emplace_back(&base().targets.at(stem), w);
-    const Eigen::MatrixX3d shaped = apply_targets(V, targets);
+    const Eigen::MatrixX3d shaped = shaped_vertices(base(), shapes[s]);
     MarkerPlacement placement;
     placement.seed = 5u + unsigned(s);
     const auto all_poses = poses(Half::Development);

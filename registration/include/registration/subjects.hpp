@@ -57,6 +57,9 @@ struct PoseSpec {
   std::string name;
   BodyPose pose;
 };
+// base.obj's vertices shaped by a subject's targets (full numbering, metres). Throws
+// std::out_of_range for a target the base body has not read.
+Eigen::MatrixX3d shaped_vertices(const BaseBody& base, const SubjectSpec& subject);
 // The subjects and poses of a half (they share none with the other half).
 std::vector<SubjectSpec> subjects(Half half);
 std::vector<PoseSpec> poses(Half half);
@@ -151,7 +154,7 @@ struct RealTrialReport {
 // markers alone (not from a registration) and on the template from the landmarks. The share is
 // kept within 5-95%; a marker whose ends are missing keeps its landmark. A proxy, not a truth:
 // on the development half's shaped subjects, standing to reaching, it lies within 46 mm of the
-// true vertex (median 0); in a crouch, where the hip centre from the waist markers is 5-7 cm
+// true vertex (median 0); in a crouch, where the hip centre from the waist markers is 5-8 cm
 // off, up to 77 mm.
 std::map<std::string, int> own_share_landmarks(const BaseBody& base, const MarkerFrame& frame);
 

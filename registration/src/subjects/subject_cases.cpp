@@ -56,6 +56,12 @@ BaseBody load_base_body(const std::filesystem::path& data_dir) {
   return b;
 }
 
+Eigen::MatrixX3d shaped_vertices(const BaseBody& base, const SubjectSpec& subject) {
+  std::vector<std::pair<const ShapeTarget*, double>> targets;
+  for (const auto& [stem, w] : subject.targets) targets.emplace_back(&base.targets.at(stem), w);
+  return apply_targets(base.mesh.V, targets);
+}
+
 std::vector<SubjectSpec> subjects(Half half) {
   const std::string male = "caucasian-male-young", female = "caucasian-female-young",
                     old = "caucasian-male-old",

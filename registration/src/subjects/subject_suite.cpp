@@ -115,9 +115,7 @@ SuiteReport run_subject_suite(const BaseBody& base, const SuiteOptions& options)
   const auto pose_list = poses(options.half);
   for (std::size_t s = 0; s < subject_list.size(); ++s) {
     const SubjectSpec& subject = subject_list[s];
-    std::vector<std::pair<const ShapeTarget*, double>> targets;
-    for (const auto& [stem, w] : subject.targets) targets.emplace_back(&base.targets.at(stem), w);
-    const Eigen::MatrixX3d shaped = apply_targets(base.mesh.V, targets);
+    const Eigen::MatrixX3d shaped = shaped_vertices(base, subject);
     MarkerPlacement placement;
     placement.seed = half_seed * 101u + unsigned(s);
     for (std::size_t p = 0; p < pose_list.size(); ++p)
